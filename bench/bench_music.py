@@ -30,37 +30,35 @@ import numpy as np
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT / "src"))
 
+sys.path.insert(0, str(ROOT / "bench"))
+
+from music_eval import (  # noqa: E402
+    GRID,
+    cross_validate,
+    cv_markdown,
+    detection,
+    overlap_s,
+    structure_params,
+    structure_scores,
+)
+
+from pop909_eval import intervals_from_bounds, pop909_reference  # noqa: E402
+
 from gunbu.music import analyze  # noqa: E402
+from gunbu.music.analysis import Prepared, prepare, song_sections  # noqa: E402
+from gunbu.music.bounds import sections_from_bounds  # noqa: E402
 
 DATA = ROOT.parent / "shared" / "data" / "music"
 
 
 # ---------------------------------------------------------------------------------------------- helpers
-def intervals_from_bounds(bounds: list[float]) -> np.ndarray:
-    b = np.asarray(bounds, dtype=float)
-    return np.column_stack([b[:-1], b[1:]])
-
-
 def est_intervals(music) -> np.ndarray:  # noqa: ANN001
     return np.array([[s.start_s, s.end_s] for s in music.sections])
-
-
-def detection(ref: np.ndarray, est: np.ndarray, window: float) -> float:
-    # Interior boundaries only: the song's start and end are given, not found.
-    return float(mir_eval.segment.detection(ref, est, window=window, trim=True)[2])
 
 
 def every_8_bars(downbeats_s: np.ndarray, start_s: float, end_s: float) -> np.ndarray:
     b = [start_s] + [float(t) for t in downbeats_s[::8] if start_s < t < end_s] + [end_s]
     return intervals_from_bounds(b)
-
-
-def overlap_s(a: np.ndarray, b: np.ndarray) -> float:
-    tot = 0.0
-    for s0, e0 in a:
-        for s1, e1 in b:
-            tot += max(0.0, min(e0, e1) - max(s0, s1))
-    return tot
 
 
 def odd_bar_count(music) -> int:  # noqa: ANN001
@@ -87,9 +85,23 @@ def rwc_reference(d: Path, name: str) -> tuple[np.ndarray, list[str], np.ndarray
     return ref, labels, beats[:, 0], beats[beats[:, 1] == 1, 0]
 
 
-def bench_rwc(per_song: bool) -> dict[str, float]:
+def _structure_row(prep: Prepared, ref: np.ndarray, labels: list[str]) -> dict[str, float]:
+    """The structure measures of one prepared song under the parameters in force."""
+    bounds, est_labels = song_sections(prep)
+    counts = prep.grid.counts_s
+    duration = max(float(prep.score.end_s), float(counts[-1]))
+    secs = sections_from_bounds(est_labels, bounds, counts, duration)
+    est = np.array([[x.start_s, x.end_s] for x in secs])
+    return structure_scores(ref, labels, est, [x.label for x in secs])
+
+
+STRUCTURE_KEYS = ["f3", "f05", "chorus", "chorus_p", "ch_found", "ch_right", "label_acc"]
+
+
+def bench_rwc(per_song: bool, cv: bool = True) -> dict:
     d = DATA / "rwc_pop_dev"
     rows = []
+    preps: list[tuple[Prepared, np.ndarray, list[str]]] = []
     for mid in sorted((d / "midi").glob("*.mid")):
         name = mid.stem
         ref, labels, beats, downs = rwc_reference(d, name)
@@ -97,9 +109,6 @@ def bench_rwc(per_song: bool) -> dict[str, float]:
         m = analyze(mid)
         dt = time.perf_counter() - t0
         est = est_intervals(m)
-        # mir_eval wants both annotations to span the same time: clip to the common extent.
-        est[-1, 1] = max(est[-1, 1], ref[-1, 1])
-        est[0, 0] = min(est[0, 0], ref[0, 0])
         rb, eb = mir_eval.beat.trim_beats(beats), mir_eval.beat.trim_beats(np.array(m.counts_s))
         beat_f = mir_eval.beat.f_measure(rb, eb)
         # Downbeats: F-measure at the field's +-70 ms, and the share of human downbeats with a grid
@@ -113,13 +122,7 @@ def bench_rwc(per_song: bool) -> dict[str, float]:
             if len(downs) and len(edown)
             else 0.0
         )
-        odd_bars = odd_bar_count(m)
         amlt = mir_eval.beat.continuity(rb, eb)[3]
-        chorus_ref = ref[[lbl.startswith("chorus") for lbl in labels]]
-        chorus_est = est[[s.label == "chorus" for s in m.sections]]
-        ch = overlap_s(chorus_ref, chorus_est) / max(1e-9, float(np.sum(np.diff(chorus_ref, axis=1))))
-        # Precision alongside recall, so labelling everything "chorus" cannot look good.
-        ch_p = overlap_s(chorus_ref, chorus_est) / max(1e-9, float(np.sum(np.diff(chorus_est, axis=1))))
         base = every_8_bars(downs, ref[0, 0], ref[-1, 1])
         # Ceiling for any method whose boundaries sit on bar lines (ours: sections start on eights):
         # each human boundary moved to its nearest human downbeat.
@@ -130,15 +133,12 @@ def bench_rwc(per_song: bool) -> dict[str, float]:
         rows.append(
             {
                 "song": name,
-                "f3": detection(ref, est, 3.0),
-                "f05": detection(ref, est, 0.5),
+                **structure_scores(ref, labels, est, [s.label for s in m.sections]),
                 "beat_f": beat_f,
                 "amlt": amlt,
-                "chorus": ch if len(chorus_ref) else float("nan"),
-                "chorus_p": ch_p if len(chorus_est) else 0.0,
                 "down_f": down_f,
                 "down_hit": down_hit,
-                "odd_bars": odd_bars,
+                "odd_bars": odd_bar_count(m),
                 "base3": detection(ref, base, 3.0),
                 "base05": detection(ref, base, 0.5),
                 "ceil05": detection(ref, ceiling, 0.5),
@@ -147,92 +147,28 @@ def bench_rwc(per_song: bool) -> dict[str, float]:
                 "time_s": dt,
             }
         )
-    keys = [
-        "f3",
-        "f05",
-        "beat_f",
-        "amlt",
-        "down_f",
-        "down_hit",
-        "odd_bars",
-        "chorus",
-        "chorus_p",
-        "base3",
-        "base05",
-        "ceil05",
-        "n_ref",
-        "n_est",
-        "time_s",
-    ]
+        if cv:
+            preps.append((prepare(mid), ref, labels))
+    keys = ["f3", "f05", "beat_f", "amlt", "down_f", "down_hit", "odd_bars", "chorus", "chorus_p"]
+    keys += ["ch_found", "ch_right", "label_acc", "base3", "base05", "ceil05", "n_ref", "n_est", "time_s"]
     mean = {k: float(np.nanmean([r[k] for r in rows])) for k in keys}
     log(f"RWC pop dev ({len(rows)} songs) mean: " + ", ".join(f"{k} {mean[k]:.3f}" for k in keys))
-    return {"rows": rows, "mean": mean, "keys": keys}
+    out: dict = {"rows": rows, "mean": mean, "keys": keys}
+    if cv:
+        by_config = []
+        for cfg in GRID:
+            with structure_params(**cfg):
+                by_config.append([_structure_row(p, ref, labels) for p, ref, labels in preps])
+        out["cv"] = cross_validate(by_config, STRUCTURE_KEYS)
+        out["cv"]["configs"] = [GRID[c] for c in out["cv"]["chosen"]]
+        cvr = out["cv"]
+        log("RWC 5-fold CV held-out: " + ", ".join(f"{k} {cvr['held_out'][k]:.3f}" for k in STRUCTURE_KEYS))
+        log("RWC 5-fold CV gap (dev - held-out): " + ", ".join(f"{k} {cvr['gap'][k]:+.3f}" for k in STRUCTURE_KEYS))
+        log(f"chosen per fold: {cvr['configs']}")
+    return out
 
 
 # ---------------------------------------------------------------------------------------------- POP909
-def pop909_reference(d: Path, label_file: str) -> tuple[np.ndarray, np.ndarray] | None:
-    """Human sections in seconds: label bars counted from the bar that melody.txt starts on.
-
-    Dai et al. re-aligned bars (see SOURCE.txt); melody.txt starts on label bar 1 with rests, so bar 1
-    begins (leading rests) 16ths before the MIDI's first melody note; bars then follow the MIDI beats.
-    """
-    tokens = []
-    text = (d / label_file).read_text().strip()
-    i = 0
-    while i < len(text):
-        letter = text[i]
-        j = i + 1
-        while j < len(text) and text[j].isdigit():
-            j += 1
-        if j > i + 1:
-            tokens.append((letter, int(text[i + 1 : j])))
-        i = j
-    if not tokens:
-        return None
-    mel = np.loadtxt(d / "melody.txt", ndmin=2)
-    total_16 = float(mel[:, 1].sum())
-    n_bars = sum(b for _, b in tokens)
-    per_bar_16 = round(total_16 / n_bars) if n_bars else 16
-    per_bar_16 = per_bar_16 if per_bar_16 in (12, 16) else 16
-    lead = float(mel[0, 1]) if mel[0, 0] == 0 else 0.0
-    beats = np.loadtxt(d / "beat_midi.txt", ndmin=2)[:, 0]
-    midi = mido.MidiFile(d / f"{d.name}.mid")
-    first = None
-    for tr in midi.tracks:
-        if tr.name.strip().upper() == "MELODY":
-            tick = 0
-            for msg in tr:
-                tick += msg.time
-                if msg.type == "note_on" and msg.velocity > 0:
-                    first = mido.tick2second(tick, midi.ticks_per_beat, _tempo_at(midi, tick))
-                    break
-    if first is None:
-        return None
-    idx = np.arange(len(beats), dtype=float)
-    first_beat = float(np.interp(first, beats, idx)) - lead / 4.0
-    bar_beats = per_bar_16 / 4.0
-    edges = np.cumsum([0] + [b for _, b in tokens]) * bar_beats + first_beat
-    # Beat positions past the annotation are extrapolated at the last beat period.
-    period = float(np.median(np.diff(beats)))
-
-    def beat_time(b: np.ndarray) -> np.ndarray:
-        return np.where(b <= idx[-1], np.interp(b, idx, beats), beats[-1] + (b - idx[-1]) * period)
-
-    t = beat_time(edges)
-    every8 = beat_time(np.arange(edges[0], edges[-1], 8 * bar_beats))
-    return intervals_from_bounds(list(t)), intervals_from_bounds(list(every8) + [float(t[-1])])
-
-
-def _tempo_at(midi: mido.MidiFile, tick: int) -> int:
-    # POP909 files keep tempo in track 0; a constant-tempo approximation is what tick2second needs.
-    tempo = 500000
-    for msg in midi.tracks[0]:
-        if msg.type == "set_tempo":
-            tempo = msg.tempo
-            break
-    return tempo
-
-
 def bench_pop909(per_song: bool, step: int = 1) -> dict:
     d = DATA / "pop909_dev"
     rows = []
@@ -377,9 +313,14 @@ def markdown(rwc: dict | None, pop: dict | None, speed: dict | None, per_song: b
             f"| bars of another length than the song's usual (per song) | {m['odd_bars']:.2f} | | |",
             f"| chorus overlap (recall) | {_target(m['chorus'], 0.80)} | ≥ 0.80 | |",
             f"| chorus precision | {m['chorus_p']:.3f} | | |",
+            f"| human chorus sections labelled chorus | {m['ch_found']:.3f} | | |",
+            f"| our chorus sections that are human chorus | {m['ch_right']:.3f} | | |",
+            f"| verse / chorus / other accuracy per human section | {m['label_acc']:.3f} | | |",
             f"| sections per song (human / ours) | {m['n_ref']:.1f} / {m['n_est']:.1f} | | |",
             "",
         ]
+        if "cv" in rwc:
+            out += cv_markdown(rwc["cv"])
         if per_song:
             out += [
                 "<details><summary>per song</summary>",

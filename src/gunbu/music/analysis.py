@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
@@ -11,9 +12,9 @@ from gunbu.music.accents import find_accents
 from gunbu.music.audio import analyze_audio, analyze_audio_with_midi
 from gunbu.music.bounds import eight_starts, sections_from_bounds
 from gunbu.music.features import CountFeatures, count_features, pool, unit_matrix
-from gunbu.music.grid import build_grid
+from gunbu.music.grid import Grid, build_grid
 from gunbu.music.intensity import intensity
-from gunbu.music.load import load_midi
+from gunbu.music.load import Score, load_midi
 from gunbu.music.model import Eight, MusicAnalysis
 from gunbu.music.params import PARAMS
 from gunbu.music.repetition import find_repetitions, melody_track
@@ -95,25 +96,49 @@ def song_title(track_names: tuple[str, ...], path: Path) -> str:
     return first if first and first.isprintable() else path.stem
 
 
+@dataclass(frozen=True)
+class Prepared:
+    """What the structure step reads of a MIDI song: the score on its count grid (computed once, so
+    bench/bench_music.py can re-run only the structure step under other parameters)."""
+
+    path: Path
+    score: Score
+    grid: Grid
+    f: CountFeatures
+    energy: np.ndarray
+    counts_per_bar: int
+    melody: np.ndarray | None
+
+
+def prepare(path: Path) -> Prepared:
+    score = load_midi(path)
+    grid = build_grid(score, float(score.onset_s.min()), float(score.end_s))
+    f = count_features(score, grid.counts_s)
+    cpb = int(np.bincount(grid.counts_per_bar).argmax()) if len(grid.counts_per_bar) else 4
+    mt = melody_track(score)
+    melody = f.tracks[:, mt] if mt is not None and mt < f.tracks.shape[1] else None
+    return Prepared(path, score, grid, f, intensity(f), cpb, melody)
+
+
+def song_sections(prep: Prepared) -> tuple[list[int], list[str]]:
+    """Section bounds in counts and their labels (the structure step alone)."""
+    n = len(prep.grid.counts_s)
+    return _sections(prep.grid.downbeat_idx, prep.counts_per_bar, n, prep.f, prep.energy, prep.melody)
+
+
 def analyze(path: str | Path) -> MusicAnalysis:
     """Analyse a MIDI song: count grid, eights, sections, accents, repetitions and intensity."""
     p = Path(path)
     if is_audio(p):
         return analyze_audio(p)  # issue 10: the audio front end
-    score = load_midi(p)
-    first_s = float(score.onset_s.min())
-    end_s = float(score.end_s)
-    grid = build_grid(score, first_s, end_s)
+    prep = prepare(p)
+    score, grid, f, energy = prep.score, prep.grid, prep.f, prep.energy
     counts_s = grid.counts_s
     n = len(counts_s)
-    f = count_features(score, counts_s)
-    energy = intensity(f)
     bars = grid.downbeat_idx
-    cpb = int(np.bincount(grid.counts_per_bar).argmax()) if len(grid.counts_per_bar) else 4
-    mt = melody_track(score)
-    melody = f.tracks[:, mt] if mt is not None and mt < f.tracks.shape[1] else None
-    bounds, labels = _sections(bars, cpb, n, f, energy, melody)
+    bounds, labels = song_sections(prep)
     eights = eight_starts(bounds, int(bars[0]) if len(bars) else 0, n)
+    end_s = float(score.end_s)
     duration_s = max(end_s, float(counts_s[-1])) if n else end_s
 
     sections = sections_from_bounds(labels, bounds, counts_s, duration_s)

@@ -1,8 +1,11 @@
 """Repetition patterns (METHOD §3.2(2)): 4- or 8-count units whose rhythm or melody repeats.
 
 A unit's *rhythm* is the set of its drum onsets (position on a 16th grid, drum class); its *melody*
-is the melody line's onsets with each note's interval to the unit's first note, so a figure that
-rises step by step (the paper's second song's intro) repeats even though its pitches climb.
+is the melody line's onsets with each note's direction from the note before (its contour), so a
+figure that rises step by step (the paper's second song's intro) repeats even though its pitches
+climb. A pulse is not a motif (issue 14): when the onsets are evenly spaced, the rhythm says nothing,
+so a melody unit must repeat its intervals from the first note, and one drum struck on an even pulse
+is no pattern at all.
 """
 
 from __future__ import annotations
@@ -47,7 +50,11 @@ def _patterns(
         lo = np.searchsorted(oc, s - q / 2, side="left")
         hi = np.searchsorted(oc, s + unit - q / 2, side="left")
         pos = np.round((oc[lo:hi] - s) / q) * q
-        out.append(frozenset(zip(pos.tolist(), vv[lo:hi].tolist(), strict=True)))
+        v = vv[lo:hi]
+        if len(v) and np.all(v == v[0]) and is_pulse(np.unique(pos)):
+            out.append(frozenset())  # one drum on an even pulse: a beat, not a pattern
+            continue
+        out.append(frozenset(zip(pos.tolist(), v.tolist(), strict=True)))
     return out
 
 
@@ -68,9 +75,20 @@ def _melody_patterns(
         # a figure restated a step higher (a melodic sequence) keeps its rhythm and contour.
         _, first = np.unique(pos, return_index=True)
         pos, top = pos[first], pp[lo:hi][first]
-        contour = np.sign(np.diff(top, prepend=top[0])).astype(int)
-        out.append(frozenset(zip(pos.tolist(), contour.tolist(), strict=True)))
+        if is_pulse(pos):
+            # A steady pulse carries no rhythm of its own and its up-down contour is easily shared by
+            # unrelated lines: it repeats only if its pitch pattern (intervals from the first) recurs.
+            shape = (top - top[0]).astype(int)
+        else:
+            shape = np.sign(np.diff(top, prepend=top[0])).astype(int)
+        out.append(frozenset(zip(pos.tolist(), shape.tolist(), strict=True)))
     return out
+
+
+def is_pulse(pos: np.ndarray) -> bool:
+    """Onsets evenly spaced (every count, every half count, ...): an isochronous rhythm."""
+    d = np.diff(np.asarray(pos, dtype=float))
+    return len(d) >= 2 and float(np.ptp(d)) < 1e-6
 
 
 def _same(a: Pattern, b: Pattern, threshold: float) -> bool:
