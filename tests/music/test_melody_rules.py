@@ -6,7 +6,7 @@ from __future__ import annotations
 from collections.abc import Callable
 from pathlib import Path
 
-from midi_songs import Track, chords
+from midi_songs import Track, bass, chords, drum_groove
 
 from gunbu.music import analyze
 
@@ -44,27 +44,32 @@ def test_a_pulse_whose_pitch_pattern_recurs_is_a_repetition(write_midi: Callable
 
 
 def intro_then_verse() -> list[Track]:
-    """8 bars of intro: a short figure restated a step higher every bar; then 16 bars of A-melody: a
-    lyrical line of long and short notes. The same piano under both, no drums, similar note density
-    and register, so only the melody's character tells the sections apart."""
+    """4 bars of intro: a short-short-long-long figure restated a step higher every bar; 4 bars of
+    A-melody: a lyrical line of held and passing notes; 4 bars of B with drums. The same piano and
+    bass under intro and A (no drums in either), so only the melody's character tells them apart; the
+    phrase-length prior alone would make one 8-bar section of them."""
     lead = Track("Melody", 2)
-    scale = [60, 62, 64, 65, 67, 69, 71, 72, 74, 76, 77, 79]
-    for bar in range(8):
-        for off, ln, deg in ((0, 0.5, 0), (0.5, 0.5, 1), (1, 1, 2), (2, 1, 4), (3, 1, 2)):
-            lead.add(4 * bar + off, ln, scale[bar % 4 + deg], 80)
-    # A-melody: a singing line (phrases of 2 bars, held notes, steps and a leap), no bar like another.
+    scale = [60, 62, 64, 65, 67, 69, 71, 72, 74]
+    for rep in range(4):
+        for off, ln, deg in ((0, 0.5, 0), (0.5, 0.5, 1), (1, 1, 2), (2, 1.5, 4)):
+            lead.add(4 * rep + off, ln, scale[rep + deg], 80)
     line = [
-        (0, 1.5, 67), (1.5, 0.5, 69), (2, 2, 72), (4, 1, 71), (5, 1, 69), (6, 2, 67),
-        (8, 2.5, 64), (10.5, 0.5, 65), (11, 1, 67), (12, 3, 69), (15, 1, 67),
+        (0, 1.5, 69), (1.5, 0.5, 67), (2, 2, 64), (4, 1, 65), (5, 1, 67), (6, 2, 69),
+        (8, 2.5, 72), (10.5, 0.5, 71), (11, 1, 69), (12, 3, 67), (15, 1, 64),
     ]  # fmt: skip
-    for phrase in range(2):
-        for off, ln, pitch in line:
-            lead.add(32 + 16 * phrase + off, ln, pitch + (2 if phrase else 0) - (off > 8) * 3, 80)
-    piano = chords(96, roots=ROOTS, vel=55)
-    return [lead, piano]
+    for off, ln, pitch in line:
+        lead.add(16 + off, ln, pitch, 80)
+        lead.add(32 + off, ln, pitch + 5, 90)
+    return [
+        lead,
+        chords(32, roots=(60, 62, 64, 65), vel=60),
+        bass(32),
+        chords(16, start=32, vel=70),
+        drum_groove(16, start=32),
+    ]
 
 
 def test_an_intro_motif_then_a_lyrical_a_melody_is_a_boundary(write_midi: Callable[..., Path]) -> None:
     m = analyze(write_midi("intro_a.mid", intro_then_verse()))
     starts = [s.start_count for s in m.sections]
-    assert any(abs(s - 32) <= 4 for s in starts), [(s.label, s.start_count) for s in m.sections]
+    assert 16 in starts and 32 in starts, [(s.label, s.start_count) for s in m.sections]

@@ -11,13 +11,21 @@ from gunbu.formats import is_audio
 from gunbu.music.accents import find_accents
 from gunbu.music.audio import analyze_audio, analyze_audio_with_midi
 from gunbu.music.bounds import eight_starts, sections_from_bounds
-from gunbu.music.features import CountFeatures, count_features, pool, unit_matrix
+from gunbu.music.features import (
+    CountFeatures,
+    MelodyNotes,
+    count_features,
+    melody_character,
+    melody_notes,
+    pool,
+    unit_matrix,
+)
 from gunbu.music.grid import Grid, build_grid
 from gunbu.music.intensity import intensity
 from gunbu.music.load import Score, load_midi
 from gunbu.music.model import Eight, MusicAnalysis
 from gunbu.music.params import PARAMS
-from gunbu.music.repetition import find_repetitions, melody_track
+from gunbu.music.repetition import figure_edges, find_repetitions, melody_track
 from gunbu.music.structure import segment
 
 
@@ -46,6 +54,7 @@ def _sections(
     f: CountFeatures,
     energy_count: np.ndarray,
     melody: np.ndarray | None = None,
+    mel: MelodyNotes | None = None,
 ) -> tuple[list[int], list[str]]:
     """Section bounds in counts (on bar starts) and labels."""
     min_counts = int(PARAMS.structure.min_counts)
@@ -63,7 +72,11 @@ def _sections(
     units = bars[::group]
     blocks = unit_matrix(f, units, n)
     energy = pool(energy_count, units, n)
-    cue = phrase_cue(melody, units) if melody is not None else None
+    if mel is not None and len(mel.on) >= 8:
+        blocks["melody"] = melody_character(mel, units, n)
+    cue = float(PARAMS.structure.w_cue) * phrase_cue(melody, units) if melody is not None else np.zeros(len(units))
+    if mel is not None and group == 1:
+        cue = cue + float(PARAMS.structure.segment_cost) * figure_edges(mel.on, mel.pitch, units, counts_per_bar, min_counts)
     st = segment(blocks, energy, max(1, int(np.ceil(min_bars / group))), cue=cue)
     bounds = [0] + [int(units[b]) for b in st.bounds[1:-1]] + [n]
     return _merge_short(bounds, list(st.labels), min_counts)
@@ -108,6 +121,7 @@ class Prepared:
     energy: np.ndarray
     counts_per_bar: int
     melody: np.ndarray | None
+    mel: MelodyNotes | None
 
 
 def prepare(path: Path) -> Prepared:
@@ -117,13 +131,14 @@ def prepare(path: Path) -> Prepared:
     cpb = int(np.bincount(grid.counts_per_bar).argmax()) if len(grid.counts_per_bar) else 4
     mt = melody_track(score)
     melody = f.tracks[:, mt] if mt is not None and mt < f.tracks.shape[1] else None
-    return Prepared(path, score, grid, f, intensity(f), cpb, melody)
+    mel = melody_notes(score, grid.counts_s, mt)
+    return Prepared(path, score, grid, f, intensity(f), cpb, melody, mel)
 
 
 def song_sections(prep: Prepared) -> tuple[list[int], list[str]]:
     """Section bounds in counts and their labels (the structure step alone)."""
     n = len(prep.grid.counts_s)
-    return _sections(prep.grid.downbeat_idx, prep.counts_per_bar, n, prep.f, prep.energy, prep.melody)
+    return _sections(prep.grid.downbeat_idx, prep.counts_per_bar, n, prep.f, prep.energy, prep.melody, prep.mel)
 
 
 def analyze(path: str | Path) -> MusicAnalysis:

@@ -149,3 +149,53 @@ def unit_matrix(f: CountFeatures, starts: np.ndarray, n: int) -> dict[str, np.nd
         "dynamics": dyn,
         "texture": texture,
     }
+
+
+@dataclass(frozen=True)
+class MelodyNotes:
+    """The melody line (one note per onset, the highest) in counts: onset, end and pitch."""
+
+    on: np.ndarray
+    off: np.ndarray
+    pitch: np.ndarray
+
+
+def melody_notes(score: Score, counts_s: np.ndarray, track: int | None) -> MelodyNotes | None:
+    if track is None:
+        return None
+    m = (score.track == track) & ~score.is_drum
+    if not m.any():
+        return None
+    on = fractional_counts(counts_s, score.onset_s[m])
+    off = fractional_counts(counts_s, score.offset_s[m])
+    pitch = score.pitch[m].astype(float)
+    order = np.lexsort((-pitch, on))
+    on, off, pitch = on[order], off[order], pitch[order]
+    keep = np.concatenate([[True], np.diff(on) > 0.05])  # chords in the melody track: the top note
+    return MelodyNotes(on[keep], off[keep], pitch[keep])
+
+
+MELODY_BINS = 8
+
+
+def melody_character(mel: MelodyNotes, starts: np.ndarray, n: int) -> np.ndarray:
+    """Per unit, what the tune does (issue 14: a change of melodic character is a boundary):
+    where in the unit its notes start (``MELODY_BINS`` equal slices of the unit), how long they are
+    held (mean log length in counts), how far and which way it moves (mean absolute and signed
+    interval) and its register. A unit where the melody rests is all zeros."""
+    ends = np.append(starts[1:], n)
+    out = np.zeros((len(starts), MELODY_BINS + 4))
+    lo = np.searchsorted(mel.on, starts - 0.25)
+    hi = np.searchsorted(mel.on, ends - 0.25)
+    step = np.diff(mel.pitch, prepend=mel.pitch[:1])
+    for u, (a, b) in enumerate(zip(lo, hi, strict=True)):
+        if b <= a:
+            continue
+        span = max(float(ends[u] - starts[u]), 1.0)
+        rel = np.clip((mel.on[a:b] - starts[u]) / span, 0.0, 0.999)
+        out[u, :MELODY_BINS] = np.bincount((rel * MELODY_BINS).astype(int), minlength=MELODY_BINS) > 0
+        out[u, MELODY_BINS] = float(np.mean(np.log2(np.clip(mel.off[a:b] - mel.on[a:b], 0.125, 8.0))))
+        out[u, MELODY_BINS + 1] = float(np.mean(np.abs(step[a:b])))
+        out[u, MELODY_BINS + 2] = float(np.mean(np.sign(step[a:b])))
+        out[u, MELODY_BINS + 3] = float(np.mean(mel.pitch[a:b])) / 12.0
+    return out

@@ -161,3 +161,23 @@ def find_repetitions(
                 hits = tuple(sorted({abs(float(pos)) for pos, _ in pat}))
                 reps.append(Repetition(unit, part, tuple(occ), hits))
     return sorted(reps, key=lambda r: (r.occurrences[0], r.part, r.unit_counts))
+
+
+def figure_edges(on: np.ndarray, pitch: np.ndarray, starts: np.ndarray, unit: int, min_counts: int) -> np.ndarray:
+    """Per unit: 1 where a run of a repeated melodic figure (the same rhythm and contour, or the same
+    intervals for a pulse, in consecutive units) long enough to be a section starts, or where the unit
+    after its last repeat begins: the end of a repeated figure is the end of a section (issue 14)."""
+    p = PARAMS.repetition
+    out = np.zeros(len(starts))
+    if len(starts) < 2 or unit < 1:
+        return out
+    pats = _melody_patterns(on, pitch, starts, unit, float(p.quantum_counts))
+    index = {int(s): i for i, s in enumerate(starts)}
+    for occ, _ in _runs(pats, starts, unit, int(p.min_onsets), int(p.min_repeats), float(p.similarity)):
+        if occ[-1] + unit - occ[0] < min_counts:
+            continue
+        out[index[occ[0]]] = 1.0
+        after = index[occ[-1]] + 1
+        if after < len(out):
+            out[after] = 1.0
+    return out

@@ -278,7 +278,8 @@ def segment(
 
     ``energy`` is one value per unit (for chorus and intro/outro decisions); ``min_len`` the shortest
     section in units; ``snap`` optionally a boolean per unit saying where a section may start;
-    ``cue`` optionally extra boundary evidence per unit in 0..1 (e.g. a sung phrase starting there).
+    ``cue`` optionally extra boundary evidence per unit, already weighted (e.g. a sung phrase
+    starting there, a repeated figure starting or stopping).
     """
     p = PARAMS.structure
     x = stack_blocks(blocks, weights or p.weights)
@@ -296,7 +297,7 @@ def segment(
         )
     nov += p.w_energy * np.abs(np.diff(np.asarray(energy, float), prepend=energy[0] if n else 0))
     if cue is not None and len(cue) == n:
-        nov = nov + float(p.w_cue) * np.clip(np.asarray(cue, dtype=float), 0.0, 1.0)
+        nov = nov + np.clip(np.asarray(cue, dtype=float), 0.0, None)
     if snap is not None:
         nov = np.where(snap, nov, -1e3)
     bonus = {int(k): float(v) for k, v in p.length_bonus.items()}
