@@ -32,21 +32,18 @@ sys.path.insert(0, str(ROOT / "src"))
 
 sys.path.insert(0, str(ROOT / "bench"))
 
+from gunbu.music import analyze  # noqa: E402
+from gunbu.music.analysis import Prepared, prepare, song_sections  # noqa: E402
+from gunbu.music.bounds import sections_from_bounds  # noqa: E402
 from music_eval import (  # noqa: E402
     GRID,
     cross_validate,
     cv_markdown,
     detection,
-    overlap_s,
     structure_params,
     structure_scores,
 )
-
 from pop909_eval import intervals_from_bounds, pop909_reference  # noqa: E402
-
-from gunbu.music import analyze  # noqa: E402
-from gunbu.music.analysis import Prepared, prepare, song_sections  # noqa: E402
-from gunbu.music.bounds import sections_from_bounds  # noqa: E402
 
 DATA = ROOT.parent / "shared" / "data" / "music"
 
@@ -163,7 +160,10 @@ def bench_rwc(per_song: bool, cv: bool = True) -> dict:
         out["cv"]["configs"] = [GRID[c] for c in out["cv"]["chosen"]]
         cvr = out["cv"]
         log("RWC 5-fold CV held-out: " + ", ".join(f"{k} {cvr['held_out'][k]:.3f}" for k in STRUCTURE_KEYS))
-        log("RWC 5-fold CV gap (dev - held-out): " + ", ".join(f"{k} {cvr['gap'][k]:+.3f}" for k in STRUCTURE_KEYS))
+        log(
+            "RWC 5-fold CV gap (dev - held-out): "
+            + ", ".join(f"{k} {cvr['gap'][k]:+.3f}" for k in STRUCTURE_KEYS)
+        )
         log(f"chosen per fold: {cvr['configs']}")
     return out
 

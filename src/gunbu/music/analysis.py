@@ -74,10 +74,16 @@ def _sections(
     energy = pool(energy_count, units, n)
     if mel is not None and len(mel.on) >= 8:
         blocks["melody"] = melody_character(mel, units, n)
-    cue = float(PARAMS.structure.w_cue) * phrase_cue(melody, units) if melody is not None else np.zeros(len(units))
+    cue = (
+        float(PARAMS.structure.w_cue) * phrase_cue(melody, units)
+        if melody is not None
+        else np.zeros(len(units))
+    )
     if mel is not None and group == 1:
-        cue = cue + float(PARAMS.structure.segment_cost) * figure_edges(mel.on, mel.pitch, units, counts_per_bar, min_counts)
-    st = segment(blocks, energy, max(1, int(np.ceil(min_bars / group))), cue=cue)
+        cue = cue + float(PARAMS.structure.segment_cost) * figure_edges(
+            mel.on, mel.pitch, units, counts_per_bar, min_counts
+        )
+    st = segment(blocks, energy, max(1, int(np.ceil(min_bars / group))), cue=cue, change_only=("melody",))
     bounds = [0] + [int(units[b]) for b in st.bounds[1:-1]] + [n]
     return _merge_short(bounds, list(st.labels), min_counts)
 
@@ -138,7 +144,9 @@ def prepare(path: Path) -> Prepared:
 def song_sections(prep: Prepared) -> tuple[list[int], list[str]]:
     """Section bounds in counts and their labels (the structure step alone)."""
     n = len(prep.grid.counts_s)
-    return _sections(prep.grid.downbeat_idx, prep.counts_per_bar, n, prep.f, prep.energy, prep.melody, prep.mel)
+    return _sections(
+        prep.grid.downbeat_idx, prep.counts_per_bar, n, prep.f, prep.energy, prep.melody, prep.mel
+    )
 
 
 def analyze(path: str | Path) -> MusicAnalysis:

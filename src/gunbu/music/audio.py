@@ -18,9 +18,9 @@ import numpy as np
 from scipy.ndimage import gaussian_filter1d, median_filter
 
 from gunbu.errors import InputError
+from gunbu.music.audio_events import audio_accents, audio_repetitions
 from gunbu.music.bounds import eight_starts, sections_from_bounds
 from gunbu.music.features import pool
-from gunbu.music.audio_events import audio_accents, audio_repetitions
 from gunbu.music.model import Accent, Eight, MusicAnalysis, Section
 from gunbu.music.params import PARAMS
 from gunbu.music.structure import segment

@@ -163,7 +163,9 @@ def find_repetitions(
     return sorted(reps, key=lambda r: (r.occurrences[0], r.part, r.unit_counts))
 
 
-def figure_edges(on: np.ndarray, pitch: np.ndarray, starts: np.ndarray, unit: int, min_counts: int) -> np.ndarray:
+def figure_edges(
+    on: np.ndarray, pitch: np.ndarray, starts: np.ndarray, unit: int, min_counts: int
+) -> np.ndarray:
     """Per unit: 1 where a run of a repeated melodic figure (the same rhythm and contour, or the same
     intervals for a pulse, in consecutive units) long enough to be a section starts, or where the unit
     after its last repeat begins: the end of a repeated figure is the end of a section (issue 14)."""

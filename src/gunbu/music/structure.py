@@ -191,6 +191,14 @@ def cluster_segments(sim: np.ndarray, threshold: float) -> np.ndarray:
     return np.array([order.setdefault(int(c), len(order)) for c in raw], dtype=int)
 
 
+def chorus_score(reps: int, mean_len: float, energy: float) -> float:
+    """How much a family of segments is the chorus: the most repeated (repeats beyond the first,
+    times their length) and the fullest and most energetic (energy 0..1 relative to the song's
+    sections, squared: the loudest family wins over a quieter one repeated more, as verses A and B
+    merged into one family would otherwise)."""
+    return (reps - 1) * mean_len * energy**2
+
+
 def label_sections(
     clusters: np.ndarray, lengths: np.ndarray, energy: np.ndarray, min_len: int = 4
 ) -> list[str]:
@@ -205,8 +213,8 @@ def label_sections(
     for c in ids:
         m = clusters == c
         reps = int(m.sum())
-        score[c] = (
-            (reps - 1) * float(np.mean(lengths[m])) * (0.3 + float(np.average(e_rel[m], weights=lengths[m])))
+        score[c] = chorus_score(
+            reps, float(np.mean(lengths[m])), float(np.average(e_rel[m], weights=lengths[m]))
         )
     chorus = max(ids, key=lambda c: (score[c], -c))
     has_chorus = sum(clusters == chorus) >= 2
@@ -273,13 +281,16 @@ def segment(
     weights: dict[str, float] | None = None,
     snap: np.ndarray | None = None,
     cue: np.ndarray | None = None,
+    change_only: tuple[str, ...] = (),
 ) -> Structure:
     """Segment and label a song from unit-synchronous feature ``blocks`` (rows = units).
 
     ``energy`` is one value per unit (for chorus and intro/outro decisions); ``min_len`` the shortest
     section in units; ``snap`` optionally a boolean per unit saying where a section may start;
     ``cue`` optionally extra boundary evidence per unit, already weighted (e.g. a sung phrase
-    starting there, a repeated figure starting or stopping).
+    starting there, a repeated figure starting or stopping); ``change_only`` names blocks that mark
+    boundaries but are left out when segments are compared for repeats (a tune's rhythm follows its
+    lyrics, so two verses differ in it while being the same material).
     """
     p = PARAMS.structure
     x = stack_blocks(blocks, weights or p.weights)
@@ -302,6 +313,9 @@ def segment(
         nov = np.where(snap, nov, -1e3)
     bonus = {int(k): float(v) for k, v in p.length_bonus.items()}
     bounds = choose_bounds(nov, max(1, min_len), bonus, float(p.segment_cost), int(p.max_len_units))
+    if any(name in blocks for name in change_only):
+        kept = {k: v for k, v in blocks.items() if k not in change_only}
+        s = self_similarity(stack_blocks(kept, weights or p.weights), 1) if kept else s
     sim = segment_similarity(s, bounds)
     clusters = cluster_segments(sim, float(p.cluster_similarity))
     lengths = np.diff(bounds)
