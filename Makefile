@@ -9,7 +9,7 @@ VIEWER_OUT := src/gunbu/viewer_dist/viewer.html
 
 GLTF_VALIDATOR := tools/gltf-validate/node_modules/.package-lock.json
 
-.PHONY: demo test bench setup sysdeps-demo sysdeps-test python viewer validator lint clean
+.PHONY: demo test bench setup sysdeps-demo sysdeps-test sysdeps-bench python viewer validator lint clean
 
 demo: sysdeps-demo python viewer
 	@$(VENV)/bin/gunbu demo --out out/demo --force
@@ -18,7 +18,7 @@ test: sysdeps-test python viewer validator lint
 	$(VENV)/bin/pytest -q
 	cd viewer && npm test --silent
 
-bench: sysdeps-test python viewer validator
+bench: sysdeps-bench python viewer validator
 	$(PY) bench/run_all.py
 
 setup: sysdeps-test python viewer validator
@@ -28,6 +28,9 @@ sysdeps-demo:
 
 sysdeps-test:
 	@bash scripts/sysdeps.sh test
+
+sysdeps-bench:
+	@bash scripts/sysdeps.sh bench
 
 python: $(PIP_STAMP)
 

@@ -1,23 +1,30 @@
-"""Audio input benchmark (issue 10): the audio path against the MIDI path on the same human labels.
+"""Audio input benchmark (issues 10, 14): the recording front end on renders it was not tuned to.
 
-    .venv/bin/python bench/bench_audio.py            # 12 RWC dev songs (renders cached), + speed
-    .venv/bin/python bench/bench_audio.py --all      # all 50 songs (about 10 minutes the first time)
+    .venv/bin/python bench/bench_audio.py              # 12 RWC dev songs x 4 conditions, + speed
+    .venv/bin/python bench/bench_audio.py --songs 4    # a quicker look (every 12th song)
+    .venv/bin/python bench/bench_audio.py --render     # only make the renders (cached)
 
-Each RWC MIDI is rendered with the project's synthesiser (FluidSynth + the General MIDI SoundFont the
-quick start installs), the recording is analysed by the audio front end, the MIDI by the MIDI front
-end, and both are scored against the human beats and sections with mir_eval exactly as in
-bench_music.py. Renders are cached in ~/.cache/gunbu/bench-audio/. Prints one Markdown section.
+Each RWC MIDI is rendered with FluidSynth in four conditions, so the audio path is not measured on one
+synthesiser's sound: two different General MIDI SoundFonts (TimGM6mb, small, and FluidR3_GM, large;
+Debian's timgm6mb-soundfont and fluid-soundfont-gm, scripts/sysdeps.sh bench), the first at a 12 %
+faster tempo (every tempo event scaled, the human labels scaled with it) and the first with pink
+noise added at 10 dB SNR (seeded). The recording is analysed by the audio front end and scored against
+the human beats and sections with mir_eval exactly as in bench_music.py (music_eval.structure_scores:
+boundaries, chorus time overlap and the per-section chorus and label measures). Nothing of the audio
+path was tuned on these songs. Renders are cached in out/bench-audio/ (gitignored). Speed is CPU time
+of the whole analysis in a fresh process (librosa's import and JIT included), per 4 minutes of audio.
 """
 
 from __future__ import annotations
 
 import argparse
+import json
 import os
 import subprocess
 import sys
-import time
 from pathlib import Path
 
+import mido
 import mir_eval
 import numpy as np
 
@@ -25,106 +32,157 @@ ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT / "src"))
 sys.path.insert(0, str(ROOT / "bench"))
 
-from bench_music import detection, est_intervals, overlap_s, rwc_reference  # noqa: E402
-from gunbu.export.audio import find_soundfont  # noqa: E402
-from gunbu.music import analyze  # noqa: E402
+from bench_music import est_intervals, rwc_reference  # noqa: E402
+from music_eval import structure_scores  # noqa: E402
 
 DATA = ROOT.parent / "shared" / "data" / "music" / "rwc_pop_dev"
-CACHE = Path(os.environ.get("XDG_CACHE_HOME", Path.home() / ".cache")) / "gunbu" / "bench-audio"
+CACHE = ROOT / "out" / "bench-audio"
+SF2_DIR = Path("/usr/share/sounds/sf2")
+FONTS = {"timgm6mb": SF2_DIR / "TimGM6mb.sf2", "fluidr3": SF2_DIR / "FluidR3_GM.sf2"}
+TEMPO = 1.12
+SNR_DB = 10.0
+# condition -> (font, tempo factor, noisy)
+CONDITIONS = {
+    "timgm6mb": ("timgm6mb", 1.0, False),
+    "fluidr3": ("fluidr3", 1.0, False),
+    "timgm6mb_tempo112": ("timgm6mb", TEMPO, False),
+    "timgm6mb_noise10db": ("timgm6mb", 1.0, True),
+}
+KEYS = ("f3", "f05", "beat_f", "amlt", "chorus", "chorus_p", "ch_found", "ch_right", "label_acc")
 
 
-def render(mid: Path) -> Path:
-    CACHE.mkdir(parents=True, exist_ok=True)
-    out = CACHE / f"{mid.stem}.flac"
-    if not out.exists():
-        sf2 = find_soundfont()
-        wav = CACHE / f"{mid.stem}.wav"
-        subprocess.run(
-            ["fluidsynth", "-ni", "-q", "-g", "0.6", "-r", "22050", "-F", str(wav), str(sf2), str(mid)],
-            check=True,
-            capture_output=True,
-            timeout=600,
-        )
-        import soundfile as sf
-
-        y, sr = sf.read(wav, dtype="float32")
-        sf.write(out, y, sr)
-        wav.unlink()
+def _scaled_midi(mid: Path, factor: float, out: Path) -> Path:
+    m = mido.MidiFile(mid)
+    for tr in m.tracks:
+        for msg in tr:
+            if msg.type == "set_tempo":
+                msg.tempo = max(1, round(msg.tempo / factor))
+    m.save(out)
     return out
 
 
-def score(music, name: str) -> dict[str, float]:  # noqa: ANN001
+def _pink(n: int, seed: int) -> np.ndarray:
+    rng = np.random.default_rng(seed)
+    spec = np.fft.rfft(rng.normal(size=n))
+    f = np.arange(len(spec), dtype=float)
+    spec[1:] /= np.sqrt(f[1:])
+    spec[0] = 0
+    x = np.fft.irfft(spec, n)
+    return x / (np.std(x) + 1e-12)
+
+
+def render(mid: Path, condition: str) -> Path:
+    import soundfile as sf
+
+    font, factor, noisy = CONDITIONS[condition]
+    CACHE.mkdir(parents=True, exist_ok=True)
+    out = CACHE / f"{mid.stem}.{condition}.flac"
+    if out.exists():
+        return out
+    if noisy:
+        clean = render(mid, next(c for c, v in CONDITIONS.items() if v == (font, factor, False)))
+        y, sr = sf.read(clean, dtype="float32")
+        y = y.mean(axis=1) if y.ndim > 1 else y
+        noise = _pink(len(y), seed=int(mid.stem[-3:]) if mid.stem[-3:].isdigit() else 0)
+        rms = float(np.sqrt(np.mean(y**2)))
+        y = y + noise * rms * 10 ** (-SNR_DB / 20)
+        sf.write(out, (y / max(1.0, float(np.max(np.abs(y))))).astype(np.float32), sr)
+        return out
+    src = mid if factor == 1.0 else _scaled_midi(mid, factor, CACHE / f"{mid.stem}.x{factor}.mid")
+    wav = CACHE / f"{mid.stem}.{condition}.wav"
+    cmd = ["fluidsynth", "-ni", "-q", "-g", "0.6", "-r", "22050", "-F", str(wav), str(FONTS[font]), str(src)]
+    subprocess.run(cmd, check=True, capture_output=True, timeout=900)
+    y, sr = sf.read(wav, dtype="float32")
+    sf.write(out, y, sr)
+    wav.unlink()
+    return out
+
+
+def score(music, name: str, factor: float) -> dict[str, float]:  # noqa: ANN001
     ref, labels, beats, _ = rwc_reference(DATA, name)
+    ref, beats = ref / factor, beats / factor
     est = est_intervals(music)
-    est[-1, 1] = max(est[-1, 1], ref[-1, 1])
-    est[0, 0] = min(est[0, 0], ref[0, 0])
     rb, eb = mir_eval.beat.trim_beats(beats), mir_eval.beat.trim_beats(np.array(music.counts_s))
-    chorus_ref = ref[[lbl.startswith("chorus") for lbl in labels]]
-    chorus_est = est[[s.label == "chorus" for s in music.sections]]
-    ch = overlap_s(chorus_ref, chorus_est) / max(1e-9, float(np.sum(np.diff(chorus_ref, axis=1))))
     return {
-        "f3": detection(ref, est, 3.0),
-        "f05": detection(ref, est, 0.5),
+        **structure_scores(ref, labels, est, [s.label for s in music.sections]),
         "beat_f": mir_eval.beat.f_measure(rb, eb),
         "amlt": mir_eval.beat.continuity(rb, eb)[3],
-        "chorus": ch if len(chorus_ref) else float("nan"),
     }
+
+
+ANALYSE = """
+import json, sys, time
+t0 = time.process_time()
+from gunbu.music import analyze
+m = analyze(sys.argv[1])
+cpu = time.process_time() - t0
+print(json.dumps({"cpu_s": cpu, "doc": m.to_dict()}))
+"""
+
+
+def analyse_fresh(audio: Path):  # noqa: ANN201
+    """Analyse in a fresh process: the CPU time a user's one run costs (imports and JIT included)."""
+    from gunbu.music.model import MusicAnalysis
+
+    env = {**os.environ, "PYTHONPATH": str(ROOT / "src")}
+    cmd = [sys.executable, "-c", ANALYSE, str(audio)]
+    res = subprocess.run(cmd, check=True, capture_output=True, text=True, env=env, timeout=900)
+    out = json.loads(res.stdout.strip().splitlines()[-1])
+    return MusicAnalysis.from_dict(out["doc"]), float(out["cpu_s"])
 
 
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--all", action="store_true", help="all 50 songs instead of 12")
+    ap.add_argument("--songs", type=int, default=12, help="how many songs (every 50/N-th, fixed)")
+    ap.add_argument("--render", action="store_true", help="only make the cached renders")
     args = ap.parse_args()
     lines = ["## Audio input", ""]
-    if not DATA.is_dir():
-        print("\n".join(lines + [f"Skipped: {DATA} is absent."]))
+    missing = [str(p) for p in FONTS.values() if not p.is_file()]
+    if not DATA.is_dir() or missing:
+        why = f"{DATA} is absent" if not DATA.is_dir() else f"SoundFonts missing: {missing}"
+        print("\n".join(lines + [f"Skipped: {why} (scripts/sysdeps.sh bench installs them)."]))
         return
-    songs = sorted((DATA / "midi").glob("*.mid"))
-    if not args.all:
-        songs = songs[::4][:12]  # every fourth song: a fixed, untuned subset
-    rows = []
+    every = max(1, 50 // max(1, args.songs))
+    songs = sorted((DATA / "midi").glob("*.mid"))[::every][: args.songs]
+    per: dict[str, list[dict[str, float]]] = {c: [] for c in CONDITIONS}
     speed = []
     for mid in songs:
-        print(f"audio bench: {mid.stem}", file=sys.stderr)
-        audio = render(mid)
-        t0 = time.perf_counter()
-        a = analyze(audio)
-        dt = time.perf_counter() - t0
-        speed.append((a.duration_s, dt))
-        m = analyze(mid)
-        rows.append((mid.stem, score(a, mid.stem), score(m, mid.stem), dt, a.duration_s))
-    keys = ("f3", "f05", "beat_f", "amlt", "chorus")
-    lines += [
-        f"Command: `.venv/bin/python bench/bench_audio.py{' --all' if args.all else ''}` — "
-        f"{len(rows)} RWC dev songs rendered with FluidSynth ({find_soundfont().name}), analysed as audio "
-        "and as MIDI, scored against the same human labels (mir_eval; see Music analysis).",
+        for cond, (_, factor, _) in CONDITIONS.items():
+            print(f"audio bench: {mid.stem} {cond}", file=sys.stderr, flush=True)
+            audio = render(mid, cond)
+            if args.render:
+                continue
+            music, cpu = analyse_fresh(audio)
+            speed.append(cpu * 240.0 / music.duration_s)
+            per[cond].append({"song": mid.stem, **score(music, mid.stem, factor)})  # type: ignore[dict-item]
+    if args.render:
+        return
+    print("\n".join(lines + markdown(per, speed, len(songs), args.songs)))
+
+
+def markdown(per: dict[str, list[dict[str, float]]], speed: list[float], n: int, asked: int) -> list[str]:
+    means = {c: {k: float(np.nanmean([r[k] for r in rows])) for k in KEYS} for c, rows in per.items()}
+    allm = {k: float(np.nanmean([means[c][k] for c in per])) for k in KEYS}
+    out = [
+        f"Command: `.venv/bin/python bench/bench_audio.py{'' if asked == 12 else f' --songs {asked}'}` — "
+        f"{n} RWC dev songs, each rendered in {len(per)} conditions, analysed as recordings and scored "
+        "against the human labels (mir_eval; see Music analysis). No audio parameter was tuned on them.",
         "",
-        "| song | audio F@3s | audio F@0.5s | audio beat F | audio AMLt | audio chorus | MIDI F@3s | "
-        "MIDI AMLt | audio analysis s |",
-        "|---|---|---|---|---|---|---|---|---|",
+        "| condition | F@3s | F@0.5s | beat F | AMLt | chorus found (time) | chorus prec. | chorus sections "
+        "found | chorus sections right | label acc. |",
+        "|---|---|---|---|---|---|---|---|---|---|",
     ]
-    for name, a, m, dt, dur in rows:
-        lines.append(
-            f"| {name} | {a['f3']:.3f} | {a['f05']:.3f} | {a['beat_f']:.3f} | {a['amlt']:.3f} | "
-            f"{a['chorus']:.3f} | {m['f3']:.3f} | {m['amlt']:.3f} | {dt:.1f} ({dur:.0f} s song) |"
-        )
-    mean_a = {k: float(np.nanmean([r[1][k] for r in rows])) for k in keys}
-    mean_m = {k: float(np.nanmean([r[2][k] for r in rows])) for k in keys}
-    lines += [
+    for c, m in [*means.items(), ("mean of the conditions", allm)]:
+        out.append(f"| {c} | " + " | ".join(f"{m[k]:.3f}" for k in KEYS) + " |")
+    out += [
+        "| target | ≥ 0.72 | ≥ 0.45 | | ≥ 0.92 | ≥ 0.70 | | | | |",
         "",
-        "| mean | boundary F@3s | F@0.5s | beat F | beat AMLt | chorus overlap |",
-        "|---|---|---|---|---|---|",
-        "| audio path | " + " | ".join(f"{mean_a[k]:.3f}" for k in keys) + " |",
-        "| MIDI path | " + " | ".join(f"{mean_m[k]:.3f}" for k in keys) + " |",
-        "| target (audio) | ≥ 0.70 | | | ≥ 0.85 | |",
+        f"Speed: {np.median(speed):.1f} s CPU per 4 minutes of audio (median; max {np.max(speed):.1f} s), "
+        "a fresh process per recording, librosa's import and JIT compilation included; target ≤ 10 s. "
+        f"Load average {os.getloadavg()[0]:.1f} on this 2-core machine while measuring.",
         "",
     ]
-    per_4min = [dt * 240.0 / dur for dur, dt in speed]
-    lines.append(
-        f"Speed: audio analysis takes {np.median(per_4min):.1f} s per 4 minutes of audio (median over "
-        f"the songs, scaled to 4 min; target < 10 s)."
-    )
-    print("\n".join(lines))
+    return out
 
 
 if __name__ == "__main__":

@@ -2,13 +2,18 @@
 # Install the system packages Gunbu needs when they are missing (Debian/Ubuntu, apt-get).
 #   scripts/sysdeps.sh demo   fluidsynth + a General MIDI SoundFont (the show's audio)
 #   scripts/sysdeps.sh test   the same, plus Debian's chromium for the viewer's browser tests
+#   scripts/sysdeps.sh bench  the same, plus a second General MIDI SoundFont (FluidR3_GM), so
+#                             bench/bench_audio.py renders each song with two different synthesiser sounds
 set -euo pipefail
 want="${1:-demo}"
 missing=()
 command -v fluidsynth >/dev/null 2>&1 || missing+=(fluidsynth)
 ls /usr/share/sounds/sf2/*.sf2 >/dev/null 2>&1 || missing+=(timgm6mb-soundfont)
 command -v node >/dev/null 2>&1 || missing+=(nodejs npm)
-if [ "$want" = "test" ]; then
+if [ "$want" = "bench" ]; then
+  ls /usr/share/sounds/sf2/FluidR3_GM.sf2 >/dev/null 2>&1 || missing+=(fluid-soundfont-gm)
+fi
+if [ "$want" = "test" ] || [ "$want" = "bench" ]; then
   command -v chromium >/dev/null 2>&1 || missing+=(chromium)
   command -v pdftoppm >/dev/null 2>&1 || missing+=(poppler-utils)
 fi
