@@ -43,7 +43,7 @@ class Recording:
 def _read_soundfile(path: Path) -> tuple[np.ndarray, int]:
     import soundfile as sf  # 0.25 s to import: only when a recording is analysed
 
-    info = sf.info(str(path))
+    info = sf.info(str(path))  # an unknown container raises here: the caller tries audioread
     if info.frames <= 0 or info.samplerate <= 0:
         raise InputError(f"{path}: the audio file holds no samples")
     if info.frames / info.samplerate > MAX_MINUTES * 60:
@@ -52,9 +52,17 @@ def _read_soundfile(path: Path) -> tuple[np.ndarray, int]:
             f"Gunbu analyses up to {MAX_MINUTES:.0f} minutes, cut the song out first"
         )
     chunks = []
-    with sf.SoundFile(str(path)) as f:
-        for block in f.blocks(blocksize=1 << 18, dtype="float32", always_2d=True):
-            chunks.append(block.mean(axis=1))  # mono mixdown per block keeps memory to one channel
+    try:
+        with sf.SoundFile(str(path)) as f:
+            for block in f.blocks(blocksize=1 << 18, dtype="float32", always_2d=True):
+                chunks.append(block.mean(axis=1))  # mono mixdown per block keeps memory to one channel
+    except sf.LibsndfileError as e:
+        # The header was read, the samples were not: the file is damaged. A lenient decoder would
+        # skip the bad frames and the counts would jump where they are; better to say so.
+        why = e.error_string.replace("Error :", "").strip().rstrip(".") or "decoding failed"
+        raise InputError(
+            f"{path}: the audio data is damaged ({why}); export or download the recording again"
+        ) from None
     y = np.concatenate(chunks) if chunks else np.zeros(0, np.float32)
     return y, int(info.samplerate)
 
@@ -96,7 +104,8 @@ def load_recording(path: str | Path) -> Recording:
     duration = len(y) / SR
     if duration < 0.5:
         raise InputError(f"{path}: the recording is only {duration:.2f} s long; give at least a few seconds")
-    peak = float(np.max(np.abs(y))) if len(y) else 0.0
+    # Peak of the signal less its mean: a constant offset (DC) is silence too.
+    peak = float(np.max(np.abs(y - np.mean(y)))) if len(y) else 0.0
     if peak <= 10 ** (SILENCE_DBFS / 20):
         raise InputError(
             f"{path}: the recording is silent (peak below {SILENCE_DBFS:.0f} dBFS); nothing to dance to"
