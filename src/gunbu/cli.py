@@ -62,6 +62,18 @@ def _dancers(text: str) -> int:
     return value
 
 
+def _seed(text: str) -> int:
+    from gunbu.options import MAX_SEED
+
+    try:
+        value = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected a whole number, got {text!r}") from None
+    if not 0 <= value <= MAX_SEED:
+        raise argparse.ArgumentTypeError(f"must be from 0 to {MAX_SEED}, got {value}")
+    return value
+
+
 def _fps(text: str) -> int:
     value = _positive_int(text)
     if value not in (24, 25, 30, 50, 60):
@@ -73,7 +85,7 @@ def _add_show_options(p: argparse.ArgumentParser) -> None:
     p.add_argument(
         "--dancers", type=_dancers, default=5, metavar="N", help="number of dancers, 1-64 (default 5)"
     )
-    p.add_argument("--seed", type=int, default=0, help="random seed; same seed, same show (default 0)")
+    p.add_argument("--seed", type=_seed, default=0, help="random seed; same seed, same show (default 0)")
     p.add_argument("--out", type=Path, metavar="DIR", help="output folder (default out/<song name>/)")
     p.add_argument("--fps", type=_fps, default=30, help="animation frames per second (default 30)")
     p.add_argument("--lights", choices=("on", "off"), default="on", help="stage lighting (default on)")
@@ -95,7 +107,14 @@ def _add_show_options(p: argparse.ArgumentParser) -> None:
     )
     p.add_argument("--stage", metavar="WxD", help="stage size in metres (default 10x8)")
     p.add_argument("--explain", action="store_true", help="print why each decision was made, as a timeline")
-    p.add_argument("--force", action="store_true", help="replace an existing output folder")
+    p.add_argument(
+        "--force",
+        action="store_true",
+        help="write into a folder that holds other files too (only the show's own files are replaced)",
+    )
+    p.add_argument(
+        "--replace", action="store_true", help="replace the whole output folder, deleting what it holds"
+    )
 
 
 class _Version(argparse.Action):
@@ -316,6 +335,7 @@ def _generate(args: argparse.Namespace, progress: Progress) -> None:
         stage=parse_stage(args.stage),
         explain=args.explain,
         force=args.force,
+        replace=args.replace,
     )
     if args.command == "demo":
         generate_demo(args.song, args.out, opts, progress)

@@ -22,8 +22,12 @@ class ShowOptions:
     midi: Path | None = None
     stage: tuple[float, float] | None = None  # (width, depth) in metres; None: gunbu.stage.Stage's
     explain: bool = False
-    force: bool = False
+    force: bool = False  # write into a folder holding other files, keeping them
+    replace: bool = False  # replace the whole output folder, whatever it holds
     render_audio: bool = True  # benchmarks switch the synthesiser off
+
+
+MAX_SEED = 2**32 - 1  # the planner's random streams take the seed modulo 2**32 (choreo/seeding.py)
 
 
 def check_song_path(song: Path) -> Path:
@@ -37,6 +41,8 @@ def check_song_path(song: Path) -> Path:
 
 def check_options(opts: ShowOptions) -> None:
     """Check the files that options name before any work, so a typo fails in a second, not after."""
+    if not 0 <= opts.seed <= MAX_SEED:
+        raise InputError(f"--seed must be a whole number from 0 to {MAX_SEED}, got {opts.seed}")
     if opts.audio is not None and not opts.no_audio:
         audio = check_song_path(opts.audio)
         if not is_audio(audio):
