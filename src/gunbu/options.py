@@ -7,6 +7,7 @@ from pathlib import Path
 
 from gunbu.errors import InputError
 from gunbu.formats import AUDIO_NAMES, is_audio
+from gunbu.limits import check_recording
 
 
 @dataclass(frozen=True)
@@ -47,14 +48,8 @@ def check_options(opts: ShowOptions) -> None:
         audio = check_song_path(opts.audio)
         if not is_audio(audio):
             raise InputError(f"--audio {audio}: not an audio file name (give {AUDIO_NAMES})")
-        try:
-            import soundfile  # 0.25 s to import: only when a recording is given with --audio
-
-            soundfile.info(str(audio))
-        except Exception:
-            raise InputError(
-                f"--audio {audio}: not a readable recording; give a wav, mp3, ogg, flac or aiff file"
-            ) from None
+        # The same checks as a recording given as SONG (gunbu.limits): length, samples, silence.
+        check_recording(audio, f"--audio {audio}")
     if opts.midi is not None:
         check_song_path(opts.midi)
     if opts.library_dir is not None:

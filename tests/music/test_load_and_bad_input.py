@@ -154,15 +154,15 @@ def test_a_one_second_file_gives_one_short_section(tmp_path: Path) -> None:
     assert m.accents and "ending" in m.accents[-1].kinds
 
 
-def test_a_two_hour_file_is_analysed(tmp_path: Path) -> None:
-    beats = 2 * 60 * 120
+def test_a_nineteen_minute_file_is_analysed(tmp_path: Path) -> None:
+    beats = 19 * 60 * 2
     d = Track("Drums", 9)
     for b in range(0, beats, 1):
         d.add(b, 0.25, KICK if b % 2 == 0 else 38, 100)
     p = tmp_path / "long.mid"
     build_midi([d]).save(p)
     m = analyze(p)
-    assert 7100 <= m.duration_s <= 7300
+    assert 1130 <= m.duration_s <= 1150
     assert m.sections[-1].end_count == m.n_counts
 
 

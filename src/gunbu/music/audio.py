@@ -18,6 +18,7 @@ import numpy as np
 from scipy.ndimage import gaussian_filter1d, median_filter
 
 from gunbu.errors import InputError
+from gunbu.limits import MAX_SONG_S, check_samples, native_stderr_silenced, recording_seconds, too_long
 from gunbu.music.bounds import eight_starts, sections_from_bounds
 from gunbu.music.features import pool
 from gunbu.music.model import Accent, Eight, MusicAnalysis, Repetition, Section
@@ -26,8 +27,6 @@ from gunbu.music.structure import segment
 
 SR = 22050  # analysis rate: enough for cymbal bands up to 11 kHz
 HOP = 512  # ~23 ms frames
-MAX_MINUTES = 20.0  # longer recordings are refused with a clear message, never a hang
-SILENCE_DBFS = -60.0
 DANCE_BPM = PARAMS.grid.dance_bpm  # dancers count at roughly 70–140 per minute, as on the MIDI path
 
 
@@ -42,28 +41,30 @@ class Recording:
 def _read_soundfile(path: Path) -> tuple[np.ndarray, int]:
     import soundfile as sf  # 0.25 s to import: only when a recording is analysed
 
-    info = sf.info(str(path))
-    if info.frames <= 0 or info.samplerate <= 0:
-        raise InputError(f"{path}: the audio file holds no samples")
-    if info.frames / info.samplerate > MAX_MINUTES * 60:
-        raise InputError(
-            f"{path}: the recording is {info.frames / info.samplerate / 60:.0f} minutes long; "
-            f"Gunbu analyses up to {MAX_MINUTES:.0f} minutes, cut the song out first"
-        )
     chunks = []
-    with sf.SoundFile(str(path)) as f:
+    with native_stderr_silenced(), sf.SoundFile(str(path)) as f:
+        limit = MAX_SONG_S * f.samplerate
+        n = 0
         for block in f.blocks(blocksize=1 << 18, dtype="float32", always_2d=True):
+            n += len(block)
+            if n > limit:  # a header that understates the length: stop at the limit, not at the end
+                raise too_long(str(path), n / f.samplerate)
             chunks.append(block.mean(axis=1))  # mono mixdown per block keeps memory to one channel
+        rate = int(f.samplerate)
     y = np.concatenate(chunks) if chunks else np.zeros(0, np.float32)
-    return y, int(info.samplerate)
+    return y, rate
 
 
 def load_recording(path: str | Path) -> Recording:
-    """Decode, mix down to mono and resample to :data:`SR`; InputError for anything unreadable."""
+    """Decode, mix down to mono and resample to :data:`SR`; InputError for anything unreadable.
+
+    The length comes from the header first (gunbu.limits: the one limit of every input path), so a
+    recording over the limit is refused before it is decoded."""
+    path = Path(path)
+    recording_seconds(path, str(path))
     # librosa (the optional 'audio' extra) takes seconds to import: only when a recording is analysed.
     import librosa
 
-    path = Path(path)
     sr: float
     try:
         y, sr = _read_soundfile(path)
@@ -71,15 +72,11 @@ def load_recording(path: str | Path) -> Recording:
         raise
     except Exception as first:  # libsndfile could not read it: try audioread (ffmpeg) via librosa
         try:
-            with warnings.catch_warnings():
+            with warnings.catch_warnings(), native_stderr_silenced():
                 warnings.simplefilter("ignore")
-                duration = librosa.get_duration(path=str(path))
-                if duration > MAX_MINUTES * 60:
-                    raise InputError(
-                        f"{path}: the recording is {duration / 60:.0f} minutes long; Gunbu "
-                        f"analyses up to {MAX_MINUTES:.0f} minutes, cut the song out first"
-                    )
-                y, sr = librosa.load(str(path), sr=None, mono=True)
+                y, sr = librosa.load(str(path), sr=None, mono=True, duration=MAX_SONG_S + 1.0)
+            if len(y) > MAX_SONG_S * sr:
+                raise too_long(str(path), len(y) / sr)
         except InputError:
             raise
         except Exception:
@@ -93,13 +90,8 @@ def load_recording(path: str | Path) -> Recording:
         y = librosa.resample(y, orig_sr=sr, target_sr=SR, res_type="soxr_hq")
     y = np.asarray(y, dtype=np.float32)
     duration = len(y) / SR
-    if duration < 0.5:
-        raise InputError(f"{path}: the recording is only {duration:.2f} s long; give at least a few seconds")
     peak = float(np.max(np.abs(y))) if len(y) else 0.0
-    if peak <= 10 ** (SILENCE_DBFS / 20):
-        raise InputError(
-            f"{path}: the recording is silent (peak below {SILENCE_DBFS:.0f} dBFS); nothing to dance to"
-        )
+    check_samples(str(path), duration, peak, True)
     return Recording(y, SR, duration, path)
 
 

@@ -15,12 +15,14 @@ import mido
 import numpy as np
 
 from gunbu.errors import InputError
+from gunbu.limits import MAX_SONG_S, too_long
 
 DRUM_CHANNEL = 9  # MIDI channel 10, zero-based
 DEFAULT_TEMPO_US = 500_000  # MIDI default: 120 BPM
 # Tempo events outside this range cannot be a song's beat; they are clamped so the timeline stays finite.
 MIN_TEMPO_US = 20_000  # 3000 BPM
-MAX_SONG_S = 4 * 3600.0
+# A real song's MIDI file is well under a megabyte; reading one of this size already takes seconds.
+MAX_MIDI_BYTES = 16 * 2**20
 DRUM_TRACK_WORDS = ("drum", "drums", "percussion", "perc", "kit", "rhythm")
 
 
@@ -102,6 +104,12 @@ class Score:
 def _read(path: Path) -> mido.MidiFile:
     if not path.is_file():
         raise InputError(f"{path}: no such file; give the path of a MIDI file (.mid)")
+    size = path.stat().st_size
+    if size > MAX_MIDI_BYTES:
+        raise InputError(
+            f"{path.name}: the file is {size / 2**20:.0f} MiB; a song's MIDI file is far smaller "
+            f"(Gunbu reads up to {MAX_MIDI_BYTES // 2**20} MiB)"
+        )
     try:
         # clip=True: tolerate data bytes > 127 written by sloppy sequencers instead of failing.
         return mido.MidiFile(str(path), clip=True)
@@ -259,6 +267,10 @@ def load_midi(path: str | Path) -> Score:
         metas.append(meta)
         names.append(next((str(m.name) for _, m in meta if m.type == "track_name"), ""))
     tempo, warnings = _tempo_map(mid, metas)
+    # The one length limit (gunbu.limits), from the tempo map and the last event, before any work.
+    last_s = float(tempo.tick_to_s(end_tick))
+    if last_s > MAX_SONG_S:
+        raise too_long(p.name, last_s)
     meter = _meter_map(metas, tempo.ticks_per_beat, end_tick)
 
     rows: list[tuple[int, int, int, int, int, int, bool, int]] = []
@@ -281,11 +293,8 @@ def load_midi(path: str | Path) -> Score:
     off_s = np.where(drum_arr, np.maximum(off_s, on_s + 0.05), np.maximum(off_s, on_s + 0.01))
     order = np.lexsort((np.array(pitches), on_s))
     end_s = float(off_s.max())
-    if end_s > MAX_SONG_S:
-        raise InputError(
-            f"{p.name}: the song lasts {end_s / 3600:.1f} h; gunbu handles songs up to "
-            f"{MAX_SONG_S / 3600:.0f} h (check the file's tempo)"
-        )
+    if end_s > MAX_SONG_S:  # a drum note's nominal length past the last event
+        raise too_long(p.name, end_s)
     return Score(
         path=str(p),
         onset_s=on_s[order],
