@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import multiprocessing
 import pickle
+import warnings
 from pathlib import Path
 
 from gunbu.choreo import Plan
@@ -27,6 +28,7 @@ from gunbu.stage import Stage
 
 
 def _draw_sheet(plan_bytes: bytes, pdf: str, png: str) -> None:
+    warnings.simplefilter("ignore")  # a spawned process: the command line's filter is not inherited
     try:
         write_formation_sheet(pickle.loads(plan_bytes), Path(pdf), Path(png))
     except BaseException:  # the parent draws it again and reports the error in its one line

@@ -9,6 +9,7 @@ from __future__ import annotations
 import argparse
 import os
 import sys
+import warnings
 from collections.abc import Callable, Sequence
 from pathlib import Path
 from typing import Any
@@ -409,6 +410,15 @@ COMMANDS: dict[str, Callable[[argparse.Namespace, Progress], None]] = {
 
 
 def main(argv: Sequence[str] | None = None) -> int:
+    # Library warnings (numpy's RuntimeWarning, matplotlib's missing glyphs…) are not for the user:
+    # an expected problem is one gunbu: error: line, and GUNBU_DEBUG=1 shows them again.
+    with warnings.catch_warnings():
+        if not os.environ.get("GUNBU_DEBUG"):
+            warnings.simplefilter("ignore")
+        return _main(argv)
+
+
+def _main(argv: Sequence[str] | None) -> int:
     parser = build_parser()
     try:
         args = parser.parse_args(argv)

@@ -7,6 +7,8 @@ from __future__ import annotations
 
 import re
 import struct
+import subprocess
+import sys
 import time
 from pathlib import Path
 
@@ -73,16 +75,20 @@ def test_a_late_end_of_track_counts_as_the_song_s_end(tmp_path: Path) -> None:
         load_midi(p)
 
 
-def test_notes_all_at_time_zero_give_one_line_at_most(tmp_path: Path, capfd: pytest.CaptureFixture[str]) -> None:
+def test_notes_all_at_time_zero_give_one_line_at_most(
+    tmp_path: Path, capfd: pytest.CaptureFixture[str]
+) -> None:
     t = Track("Lead", 0)
     for pitch in range(40, 80):
         t.add(0, 0.0, pitch)
     p = tmp_path / "zero.mid"
     build_midi([t]).save(p)
-    code = main(["-q", "analyze", str(p)])
-    err = capfd.readouterr().err
-    assert err.count("\n") == (1 if code else 0), err
-    assert "Warning" not in err
+    # A real process: pytest would catch the warnings before they reach stderr.
+    run = subprocess.run(
+        [sys.executable, "-m", "gunbu.cli", "-q", "analyze", str(p)], capture_output=True, text=True
+    )
+    assert run.stderr.count("\n") == (1 if run.returncode else 0), run.stderr
+    assert "Warning" not in run.stderr
 
 
 def wav(path: Path, seconds: float, rate: int = 1000, amplitude: float = 0.5) -> Path:

@@ -29,7 +29,8 @@ def melody_track(score: Score) -> int | None:
         if k < 8 or k < 0.02 * total:
             continue
         on = score.onset_s[m]
-        mono = float(np.mean(np.diff(np.unique(np.round(on, 2))) > 0)) if k > 1 else 0.0
+        steps = np.diff(np.unique(np.round(on, 2)))  # empty when every note starts at one time
+        mono = float(np.mean(steps > 0)) if len(steps) else 0.0
         chordiness = k / max(len(np.unique(np.round(on, 2))), 1)
         s = float(np.median(score.pitch[m])) - 8.0 * (chordiness - 1.0) + 2.0 * mono + 0.002 * k
         if s > best_score:
