@@ -278,3 +278,79 @@ def test_writer_refuses_nan_motion(tmp_path):
     with pytest.raises(InputError, match="NaN"):
         bvh.write_bvh(tmp_path / "x.bvh", SKELETON, root, rot, 30)
     assert not (tmp_path / "x.bvh").exists()
+
+
+# -- limits (issue 17): refused from the header, before the work; parsing linear in the file ------
+
+
+def _nested(n_joints: int) -> str:
+    """A chain of ``n_joints`` joints, each inside the one before it, and one frame."""
+    head = ["HIERARCHY", "ROOT j0", "{", "OFFSET 0 0 0", "CHANNELS 3 Zrotation Xrotation Yrotation"]
+    for k in range(1, n_joints):
+        head += [f"JOINT j{k}", "{", "OFFSET 0 1 0"]
+    head += ["}"] * n_joints
+    return "\n".join([*head, "MOTION", "Frames: 1", "Frame Time: 0.04", "0 0 0", ""])
+
+
+def _flat(n_joints: int) -> str:
+    """A root with ``n_joints - 1`` children side by side (no nesting), and one frame."""
+    head = ["HIERARCHY", "ROOT j0", "{", "OFFSET 0 0 0", "CHANNELS 3 Zrotation Xrotation Yrotation"]
+    for k in range(1, n_joints):
+        head += [f"JOINT j{k}", "{", "OFFSET 0 1 0", "}"]
+    return "\n".join([*head, "}", "MOTION", "Frames: 1", "Frame Time: 0.04", "0 0 0", ""])
+
+
+@pytest.mark.parametrize(
+    ("text", "fragment"),
+    [
+        (_nested(100_000), "nested more than"),
+        (_nested(bvh.MAX_BVH_DEPTH + 2), f"nested more than {bvh.MAX_BVH_DEPTH} deep"),
+        (_flat(bvh.MAX_BVH_JOINTS + 1), "more than 1000 joints"),
+        (chain([[0] * 12]).replace("Frames: 1", "Frames: 200000"), "200000 frames"),
+        (chain([[0] * 12]).replace("Frames: 1", "Frames: 40000"), "(27 minutes)"),
+        (chain([[0] * 12]).replace("Frame Time: 0.04", "Frame Time: 1e9"), "Frame Time must be from"),
+        (chain([[0] * 12]).replace("Frame Time: 0.04", "Frame Time: 1e-9"), "Frame Time must be from"),
+    ],
+    ids=[
+        "100,000 nested joints",
+        "too deep",
+        "too many joints",
+        "200,000 frames",
+        "27 minutes",
+        "1e9",
+        "1e-9",
+    ],
+)
+def test_takes_over_the_limits_are_refused_fast(tmp_path, text, fragment):
+    import time
+
+    path = tmp_path / "big.bvh"
+    path.write_text(text)
+    t0 = time.process_time()
+    _assert_one_line_error(path, fragment)
+    assert time.process_time() - t0 < 2.0
+
+
+def test_a_deep_but_allowed_hierarchy_reads_in_linear_time():
+    import time
+
+    skel, _ = bvh.parse_bvh(_nested(bvh.MAX_BVH_DEPTH))
+    assert skel.n_joints == bvh.MAX_BVH_DEPTH
+    t0 = time.process_time()
+    skel, _ = bvh.parse_bvh(_flat(bvh.MAX_BVH_JOINTS))
+    assert skel.n_joints == bvh.MAX_BVH_JOINTS and time.process_time() - t0 < 1.0
+
+
+@pytest.mark.parametrize("fps", [1e-3, 0.5, 2000.0, 1e9])
+def test_the_writer_refuses_a_frame_time_the_reader_would_refuse(tmp_path, fps):
+    root, rot = _random_motion(1)
+    with pytest.raises(InputError, match="fps must be from 1 to 1000"):
+        bvh.write_bvh(tmp_path / "x.bvh", SKELETON, root, rot, fps)
+
+
+@pytest.mark.parametrize("fps", [1.0, 1000.0])
+def test_the_writer_and_reader_agree_at_the_ends_of_the_frame_time_range(tmp_path, fps):
+    root, rot = _random_motion(2)
+    bvh.write_bvh(tmp_path / "x.bvh", SKELETON, root, rot, fps)
+    skel, _ = bvh.read_bvh(tmp_path / "x.bvh")
+    assert skel.fps == pytest.approx(fps)

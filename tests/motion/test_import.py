@@ -199,21 +199,23 @@ def test_a_bad_file_leaves_the_library_untouched_and_exits_2(tmp_path, capsys):
     assert sorted(p.name for p in lib_dir.iterdir()) == before
 
 
-def test_import_says_which_bones_did_not_map_even_when_quiet(tmp_path, capsys):
+def test_import_says_which_bones_did_not_map_but_not_when_quiet(tmp_path, capsys):
     path = write(tmp_path, "partial.bvh", seconds=4.0)
     path.write_text(path.read_text().replace("JOINT leftToes", "JOINT leftToeTip"))
-    import_bvh_files([path], tmp_path / "lib", Progress(quiet=True))
-    out = capsys.readouterr().out
-    assert "partial.bvh" in out and "leftToes" in out and "leftToeTip" in out
+    import_bvh_files([path], tmp_path / "lib", Progress())
+    err = capsys.readouterr().err
+    assert "note: partial.bvh" in err and "leftToes" in err and "leftToeTip" in err
     assert Library.from_dir(tmp_path / "lib").names()
+    import_bvh_files([path], tmp_path / "lib", Progress(quiet=True))  # issue 17: --quiet is quiet
+    assert "note:" not in str(capsys.readouterr())
 
 
 def test_a_take_too_short_for_a_count_is_skipped_with_a_note(tmp_path, capsys):
     good = write(tmp_path, "good.bvh", seconds=4.0)
     short = write(tmp_path, "blip.bvh", seconds=0.2)
-    clips = import_bvh_files([good, short], tmp_path / "lib", Progress(quiet=True))
+    clips = import_bvh_files([good, short], tmp_path / "lib", Progress())
     assert clips and all(c.name.startswith("good") for c in clips)
-    assert "skipped" in capsys.readouterr().out
+    assert "note: skipped" in capsys.readouterr().err
     assert main(["import-bvh", str(short), "--out", str(tmp_path / "lib2")]) == 2
     assert not (tmp_path / "lib2").exists()
 

@@ -26,11 +26,21 @@ import numpy as np
 from scipy.spatial.transform import Rotation
 
 from gunbu.errors import InputError
+from gunbu.limits import MAX_SONG_S
+from gunbu.motion.bvh_writer import MAX_FRAME_TIME_S, MIN_FRAME_TIME_S
 from gunbu.motion.skeleton import forward_kinematics as chain_kinematics
 
 # Files above this size are refused before reading: the longest real takes (minutes at 120 fps with
 # ~100 channels) are tens of MB; a 1 GB "BVH" is a mistake, and reading it would exhaust memory.
 MAX_BVH_BYTES = 256 * 1024 * 1024
+# Limits checked while reading, before the work they would cause (issue 17). Real skeletons have 20 to
+# 150 joints (with fingers), nested 10 to 20 deep; a take of 10 minutes at 120 fps with 70 joints is
+# 5 million joint-frames, which forward kinematics turns into ~0.5 GB of rotation matrices.
+MAX_BVH_JOINTS = 1000
+MAX_BVH_DEPTH = 64
+MAX_BVH_FRAMES = 100_000
+MAX_BVH_JOINT_FRAMES = 6_000_000
+MAX_BVH_SECONDS = MAX_SONG_S  # the one length limit of every input
 
 _POSITION_CHANNELS = ("Xposition", "Yposition", "Zposition")
 _ROTATION_CHANNELS = ("Xrotation", "Yrotation", "Zrotation")
@@ -108,7 +118,7 @@ def parse_bvh(text: str, source: str = "<bvh>") -> tuple[BvhSkeleton, np.ndarray
         raise InputError(f"{source}: no MOTION section; a BVH file needs HIERARCHY then MOTION")
     names, parents, offsets, channels, end_offsets = _parse_hierarchy(head, source)
     n_channels = sum(len(c) for c in channels)
-    frame_time_s, motion = _parse_motion(tail, n_channels, source)
+    frame_time_s, motion = _parse_motion(tail, n_channels, len(names), source)
     skel = BvhSkeleton(
         names=tuple(names),
         parents=np.array(parents, dtype=int),
@@ -148,6 +158,7 @@ class _Hierarchy:
     def __init__(self, tokens: list[str], source: str) -> None:
         self.tokens, self.source, self.i = tokens, source, 0
         self.names: list[str] = []
+        self.known: set[str] = set()  # the names, for a check in constant time (100,000 joints)
         self.parents: list[int] = []
         self.offsets: list[list[float]] = []
         self.channels: list[tuple[str, ...]] = []
@@ -176,9 +187,14 @@ class _Hierarchy:
         if tok == "JOINT" and not stack:
             raise InputError(f"{source}: JOINT outside the ROOT block")
         (name,) = self.need(2)[1:]
-        if name in names:
+        if name in self.known:
             raise InputError(f"{source}: joint name {name!r} appears twice")
+        if len(names) >= MAX_BVH_JOINTS:
+            raise InputError(
+                f"{source}: more than {MAX_BVH_JOINTS} joints; a dancer's skeleton has far fewer"
+            )
         names.append(name)
+        self.known.add(name)
         self.parents.append(stack[-1] if stack else -1)
         if self.parents[-1] == -2:
             raise InputError(f"{source}: a joint inside an End Site block")
@@ -197,6 +213,11 @@ class _Hierarchy:
     def open_block(self, tok: str) -> None:
         if self.pending is None:
             raise InputError(f"{self.source}: unexpected '{{' in HIERARCHY")
+        if len(self.stack) >= MAX_BVH_DEPTH + 1:  # + 1: an End Site block inside the deepest joint
+            raise InputError(
+                f"{self.source}: joints nested more than {MAX_BVH_DEPTH} deep; a dancer's skeleton is "
+                "far shallower"
+            )
         self.stack.append(self.pending)
         self.pending = None
         self.i += 1
@@ -243,7 +264,7 @@ class _Hierarchy:
     }
 
 
-def _parse_motion(tail: str, n_channels: int, source: str) -> tuple[float, np.ndarray]:
+def _parse_motion(tail: str, n_channels: int, n_joints: int, source: str) -> tuple[float, np.ndarray]:
     lines = tail.split("\n")
     header: dict[str, str] = {}
     k = 1  # lines[0] is what followed the word MOTION on its line
@@ -266,10 +287,12 @@ def _parse_motion(tail: str, n_channels: int, source: str) -> tuple[float, np.nd
         ) from None
     if n_frames <= 0:
         raise InputError(f"{source}: has zero frames of motion; nothing to import")
-    if not (np.isfinite(frame_time_s) and frame_time_s > 0):
+    if not (np.isfinite(frame_time_s) and MIN_FRAME_TIME_S <= frame_time_s <= MAX_FRAME_TIME_S):
         raise InputError(
-            f"{source}: Frame Time must be a positive number of seconds, got {header['Frame Time']}"
+            f"{source}: Frame Time must be from {MIN_FRAME_TIME_S:g} to {MAX_FRAME_TIME_S:g} s "
+            f"(1 to 1000 frames a second), got {header['Frame Time'][:20]}"
         )
+    _check_amount(source, n_frames, frame_time_s, n_joints)
     rows = [ln for ln in lines[k:] if ln.strip()]
     if len(rows) != n_frames:
         raise InputError(f"{source}: 'Frames: {n_frames}' but the MOTION block has {len(rows)} rows")
@@ -290,6 +313,21 @@ def _parse_motion(tail: str, n_channels: int, source: str) -> tuple[float, np.nd
         frame = int(np.argwhere(bad)[0, 0])
         raise InputError(f"{source}: NaN or infinite value in MOTION frame {frame + 1} of {n_frames}")
     return frame_time_s, motion
+
+
+def _check_amount(source: str, n_frames: int, frame_time_s: float, n_joints: int) -> None:
+    """Refuse a take over the limits from its header, before its rows are read."""
+    seconds = n_frames * frame_time_s
+    if n_frames > MAX_BVH_FRAMES or seconds > MAX_BVH_SECONDS:
+        raise InputError(
+            f"{source}: {n_frames} frames ({seconds / 60:.0f} minutes); Gunbu reads takes of up to "
+            f"{MAX_BVH_FRAMES} frames and {MAX_BVH_SECONDS / 60:.0f} minutes, split the take into shorter files"
+        )
+    if n_frames * n_joints > MAX_BVH_JOINT_FRAMES:
+        raise InputError(
+            f"{source}: {n_frames} frames of {n_joints} joints is more motion than Gunbu reads at once; "
+            "split the take into shorter files"
+        )
 
 
 def _first_bad_row(rows: list[str], n_channels: int) -> str:

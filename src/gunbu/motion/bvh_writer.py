@@ -24,6 +24,10 @@ from gunbu.motion.skeleton import END_SITES_M, SKELETON
 # The channel order the writer uses for every joint (a common choice of BVH exporters).
 WRITE_ROTATION_ORDER = "ZXY"
 CM_PER_M = 100.0
+# Frame times the reader (gunbu.motion.bvh) takes and the writer writes: 1 to 1000 frames a second
+# (capture runs at 24-480 fps). The writer's 7 decimals show 1 ms as 0.0010000, never as 0.
+MIN_FRAME_TIME_S = 1e-3
+MAX_FRAME_TIME_S = 1.0
 
 
 class Hierarchy(Protocol):
@@ -191,8 +195,10 @@ def _bvh_bytes(
         raise InputError("write_bvh: the motion has zero frames")
     if not (np.isfinite(root_pos).all() and np.isfinite(rotations).all()):
         raise InputError("write_bvh: the motion contains NaN or infinite values")
-    if not fps > 0:
-        raise InputError(f"write_bvh: fps must be positive, got {fps}")
+    if not (np.isfinite(fps) and MIN_FRAME_TIME_S <= 1.0 / fps <= MAX_FRAME_TIME_S if fps > 0 else False):
+        raise InputError(
+            f"write_bvh: fps must be from {1 / MAX_FRAME_TIME_S:g} to {1 / MIN_FRAME_TIME_S:g}, got {fps}"
+        )
     if not (isinstance(decimals, int | np.integer) and 0 <= int(decimals) <= MAX_DECIMALS):
         raise InputError(
             f"write_bvh: decimals must be a whole number from 0 to {MAX_DECIMALS}, got {decimals!r}"

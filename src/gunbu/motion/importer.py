@@ -201,7 +201,7 @@ def import_bvh_files(
         r = take.retargeted
         progress.step(f"{f.name}: {len(take.clips)} moves at {take.grid.tempo_bpm:.1f} BPM ({r.summary()})")
     for why in skipped:
-        progress.result(f"note: skipped {why}")
+        progress.info(f"note: skipped {why}")
     if not takes:
         raise InputError(
             f"no moves to import: {skipped[0]}"
@@ -262,10 +262,10 @@ def _report(takes: list[ImportedTake], clips: list[Clip], out_dir: Path, progres
     for t in takes:
         r = t.retargeted
         if r.unmapped_bones or r.unused_joints:
-            # Said even with --quiet: a partly mapped rig imports, but the user should know what was left.
+            # A partly mapped rig imports; the user should know what was left (not with --quiet, issue 17).
             missing = f"not mapped (kept at rest): {', '.join(r.unmapped_bones)}" if r.unmapped_bones else ""
             unused = f"source joints not used: {', '.join(r.unused_joints)}" if r.unused_joints else ""
-            progress.result(f"note: {t.source.name}: " + "; ".join(x for x in (missing, unused) if x))
+            progress.info(f"note: {t.source.name}: " + "; ".join(x for x in (missing, unused) if x))
     progress.result(
         f"imported {len(clips)} moves ({by_counts} counts; {', '.join(cats)}) from {len(takes)} "
         f"file(s) into {out_dir}; use it with: gunbu generate SONG --library {out_dir}"
