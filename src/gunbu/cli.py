@@ -63,6 +63,14 @@ def _dancers(text: str) -> int:
     return value
 
 
+def _folder(text: str) -> Path:
+    if not text.strip():
+        raise argparse.ArgumentTypeError("is empty; give a folder")
+    if "\0" in text:
+        raise argparse.ArgumentTypeError("holds a NUL character; give a folder")
+    return Path(text)
+
+
 def _seed(text: str) -> int:
     from gunbu.options import MAX_SEED
 
@@ -87,7 +95,7 @@ def _add_show_options(p: argparse.ArgumentParser) -> None:
         "--dancers", type=_dancers, default=5, metavar="N", help="number of dancers, 1-64 (default 5)"
     )
     p.add_argument("--seed", type=_seed, default=0, help="random seed; same seed, same show (default 0)")
-    p.add_argument("--out", type=Path, metavar="DIR", help="output folder (default out/<song name>/)")
+    p.add_argument("--out", type=_folder, metavar="DIR", help="output folder (default out/<song name>/)")
     p.add_argument("--fps", type=_fps, default=30, help="animation frames per second (default 30)")
     p.add_argument("--lights", choices=("on", "off"), default="on", help="stage lighting (default on)")
     p.add_argument("--library", type=Path, metavar="DIR", help="extra moves imported with 'gunbu import-bvh'")
@@ -262,7 +270,7 @@ def _add_library_commands(sub: Any, common: list[argparse.ArgumentParser]) -> No
         parents=common,
     )
     p.add_argument("files", type=Path, nargs="+", metavar="FILE")
-    p.add_argument("--out", type=Path, required=True, metavar="DIR")
+    p.add_argument("--out", type=_folder, required=True, metavar="DIR")
     p.add_argument(
         "--tempo",
         type=float,

@@ -2,12 +2,13 @@
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 from pathlib import Path
 
 from gunbu.errors import InputError
 from gunbu.formats import AUDIO_NAMES, is_audio
-from gunbu.limits import check_recording
+from gunbu.limits import MAX_SONG_S, check_recording
 
 
 @dataclass(frozen=True)
@@ -44,6 +45,10 @@ def check_options(opts: ShowOptions) -> None:
     """Check the files that options name before any work, so a typo fails in a second, not after."""
     if not 0 <= opts.seed <= MAX_SEED:
         raise InputError(f"--seed must be a whole number from 0 to {MAX_SEED}, got {opts.seed}")
+    if not (math.isfinite(opts.audio_offset_s) and abs(opts.audio_offset_s) <= MAX_SONG_S):
+        raise InputError(
+            f"--audio-offset must be a number of seconds within ±{MAX_SONG_S:.0f}, got {opts.audio_offset_s:g}"
+        )
     if opts.audio is not None and not opts.no_audio:
         audio = check_song_path(opts.audio)
         if not is_audio(audio):
