@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # Install the system packages Gunbu needs when they are missing (Debian/Ubuntu, apt-get).
-#   scripts/sysdeps.sh demo   fluidsynth + a General MIDI SoundFont (the show's audio)
+#   scripts/sysdeps.sh demo   fluidsynth + a General MIDI SoundFont (the show's audio), a CJK font
 #   scripts/sysdeps.sh test   the same, plus Debian's chromium for the viewer's browser tests
 set -euo pipefail
 want="${1:-demo}"
@@ -8,6 +8,16 @@ missing=()
 command -v fluidsynth >/dev/null 2>&1 || missing+=(fluidsynth)
 ls /usr/share/sounds/sf2/*.sf2 >/dev/null 2>&1 || missing+=(timgm6mb-soundfont)
 command -v node >/dev/null 2>&1 || missing+=(nodejs npm)
+# A CJK-capable font for the sheets' Japanese (Chinese, Korean) song titles and move names
+# (gunbu/fonts.py also takes IPA Gothic and the other usual ones).
+has_cjk_font() {
+  local f
+  for f in /usr/share/fonts/opentype/noto/NotoSansCJK-Regular.ttc /usr/share/fonts/opentype/ipafont-gothic/ipag.ttf; do
+    [ -e "$f" ] && return 0
+  done
+  [ -n "$(fc-list :lang=ja 2>/dev/null)" ]
+}
+has_cjk_font || missing+=(fonts-noto-cjk)
 if [ "$want" = "test" ]; then
   command -v chromium >/dev/null 2>&1 || missing+=(chromium)
   command -v pdftoppm >/dev/null 2>&1 || missing+=(poppler-utils)

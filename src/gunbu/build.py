@@ -17,6 +17,7 @@ from gunbu.export import (
     write_glb,
     write_viewer,
 )
+from gunbu.fonts import missing_font_note
 from gunbu.formats import is_audio
 from gunbu.lighting import LightTrack, design_lights, export_cues
 from gunbu.motion import Library
@@ -72,6 +73,9 @@ def build_show(song: Path, folder: Path, opts: ShowOptions, progress: Progress) 
     progress.detail(
         f"{music.n_counts} counts, {len(music.eights)} eights: " + " ".join(s.label for s in music.sections)
     )
+    note = missing_font_note(music.title or song.stem)  # the sheets' title in a script without a font
+    if note:
+        progress.info(note)
 
     library = Library.load_builtin()
     if opts.library_dir is not None:

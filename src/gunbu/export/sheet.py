@@ -23,6 +23,7 @@ from matplotlib.ticker import NullLocator
 from gunbu.choreo.model import Plan, TransitionSpan
 from gunbu.errors import InputError
 from gunbu.export.palette import text_color_on
+from gunbu.fonts import use_sheet_fonts
 from gunbu.music.model import MusicAnalysis
 from gunbu.show.colors import dancer_color
 
@@ -228,6 +229,7 @@ def write_formation_sheet(plan: Plan, pdf_path: str | Path, png_path: str | Path
     if n == 0:
         raise InputError("the plan has no formations to draw")
     title = _plain(plan.music.title or Path(plan.music.source or "song").stem)
+    use_sheet_fonts()  # a Japanese title is drawn, not dropped (issue 17)
     try:
         # Fixed metadata (no creation date) keeps the PDF identical for the same plan.
         with PdfPages(

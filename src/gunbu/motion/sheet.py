@@ -13,6 +13,7 @@ from matplotlib.figure import Figure  # noqa: E402
 from scipy.spatial.transform import Rotation  # noqa: E402
 
 from gunbu.errors import InputError  # noqa: E402
+from gunbu.fonts import use_sheet_fonts  # noqa: E402
 from gunbu.motion.clip import Clip  # noqa: E402
 from gunbu.motion.library import Library  # noqa: E402
 from gunbu.motion.skeleton import SKELETON, Skeleton  # noqa: E402
@@ -91,6 +92,7 @@ def _label(clip: Clip, has_mirror: bool) -> str:
 def draw_clip_strip(clip: Clip, path: str | Path, n_shown: int = 9, skeleton: Skeleton = SKELETON) -> Path:
     """One move, larger and with more frames: for reviewing a move while authoring it."""
     path = Path(path)
+    use_sheet_fonts()
     fig, ax = plt.subplots(figsize=(n_shown * 1.6, 3.2))
     ax.set_axis_off()
     _draw_clip(ax, clip, skeleton, n_shown)
@@ -180,6 +182,7 @@ def draw_move_sheet(
     """
     from matplotlib.backends.backend_pdf import PdfPages
 
+    use_sheet_fonts()  # imported moves are named after their files, in any script
     path = Path(path)
     suffix = path.suffix.lower()
     if suffix not in (".png", ".pdf", ".svg"):

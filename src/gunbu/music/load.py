@@ -198,6 +198,23 @@ def _meter_map(abs_events: list[list[tuple[int, mido.Message]]], tpb: int, end_t
     return MeterMap(arr[order], np.array(beats)[order])
 
 
+def _decoded(name: str) -> str:
+    """A track name as written: mido reads text as Latin-1, which keeps its bytes; Japanese files
+    write UTF-8 or Shift-JIS (cp932), so those are tried first (ASCII names stay as they are)."""
+    if name.isascii():
+        return name
+    try:
+        raw = name.encode("latin-1")
+    except UnicodeEncodeError:
+        return name
+    for charset in ("utf-8", "cp932"):
+        try:
+            return raw.decode(charset)
+        except UnicodeDecodeError:
+            continue
+    return name
+
+
 def _is_drum_track(name: str) -> bool:
     low = name.lower()
     return any(w in low.replace("_", " ").split() or low.startswith(w) for w in DRUM_TRACK_WORDS)
@@ -265,7 +282,7 @@ def load_midi(path: str | Path) -> Score:
         end_tick = max(end_tick, int(tick))
         abs_events.append(evs)
         metas.append(meta)
-        names.append(next((str(m.name) for _, m in meta if m.type == "track_name"), ""))
+        names.append(_decoded(next((str(m.name) for _, m in meta if m.type == "track_name"), "")))
     tempo, warnings = _tempo_map(mid, metas)
     # The one length limit (gunbu.limits), from the tempo map and the last event, before any work.
     last_s = float(tempo.tick_to_s(end_tick))

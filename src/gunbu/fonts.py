@@ -1,0 +1,78 @@
+"""Fonts of the sheets (formations.pdf/png, the move and formation sheets): a CJK-capable font after
+matplotlib's own, so a Japanese (Chinese, Korean) song title or move name is drawn, not dropped.
+
+``scripts/sysdeps.sh`` installs Debian's ``fonts-noto-cjk``; IPA Gothic and the other common CJK
+fonts are used when that one is absent. Matplotlib (3.6 and later) falls back glyph by glyph through
+the families of ``font.sans-serif``, so Latin text keeps DejaVu Sans and only what it lacks comes from
+the CJK font.
+"""
+
+from __future__ import annotations
+
+import functools
+import unicodedata
+from pathlib import Path
+
+# Families in the order they are preferred, with the files Debian installs them as (looked up
+# directly: matplotlib's font cache may predate the font's installation).
+CJK_FONTS = (
+    ("Noto Sans CJK JP", "/usr/share/fonts/opentype/noto/NotoSansCJK-Regular.ttc"),
+    ("IPAGothic", "/usr/share/fonts/opentype/ipafont-gothic/ipag.ttf"),
+    ("IPAexGothic", "/usr/share/fonts/opentype/ipaexfont-gothic/ipaexg.ttf"),
+    ("Noto Sans JP", ""),
+    ("Source Han Sans JP", ""),
+    ("TakaoGothic", "/usr/share/fonts/truetype/takao-gothic/TakaoGothic.ttf"),
+    ("VL Gothic", "/usr/share/fonts/truetype/vlgothic/VL-Gothic-Regular.ttf"),
+    ("Droid Sans Fallback", "/usr/share/fonts/truetype/droid/DroidSansFallbackFull.ttf"),
+    ("WenQuanYi Zen Hei", "/usr/share/fonts/truetype/wqy/wqy-zenhei.ttc"),
+)
+INSTALL_HINT = "apt install fonts-noto-cjk"
+SHEET_FAMILY = "DejaVu Sans"  # matplotlib's own font, shipped with it: the sheets' Latin text
+
+
+@functools.cache
+def cjk_family() -> str | None:
+    """The first CJK-capable family matplotlib can use here, registering its file when needed."""
+    from matplotlib import font_manager
+
+    known = {f.name for f in font_manager.fontManager.ttflist}
+    for family, path in CJK_FONTS:
+        if family in known:
+            return family
+        if path and Path(path).is_file():
+            try:
+                font_manager.fontManager.addfont(path)
+            except (OSError, RuntimeError, ValueError):
+                continue
+            if family in {f.name for f in font_manager.fontManager.ttflist}:
+                return family
+    return None
+
+
+def use_sheet_fonts() -> str | None:
+    """Put the CJK family after the sheets' Latin font; returns it (None: there is none)."""
+    import matplotlib
+
+    family = cjk_family()
+    if family is not None:
+        # Fallback goes through the families named in font.family (a generic name stands for one).
+        matplotlib.rcParams["font.family"] = [SHEET_FAMILY, family, "sans-serif"]
+    return family
+
+
+def needs_cjk(text: str) -> bool:
+    """Text with characters of the CJK scripts (kana, hangul, ideographs, full-width forms)."""
+    for ch in text:
+        if ord(ch) < 0x2E80:
+            continue
+        name = unicodedata.name(ch, "")
+        if any(w in name for w in ("CJK", "HIRAGANA", "KATAKANA", "HANGUL", "FULLWIDTH", "IDEOGRAPH")):
+            return True
+    return False
+
+
+def missing_font_note(text: str) -> str | None:
+    """A note for the user when ``text`` needs a CJK font and none is installed (else None)."""
+    if needs_cjk(text) and cjk_family() is None:
+        return f"note: no Japanese/Chinese/Korean font found ({INSTALL_HINT}); the sheets show boxes for {text!r}"
+    return None
