@@ -9,6 +9,7 @@ other exception: a bug), ``multiline`` (a GunbuError whose message is not one li
 
 from __future__ import annotations
 
+import functools
 import io
 import signal
 import struct
@@ -107,6 +108,7 @@ def seeds() -> dict[str, list[bytes]]:
     }
 
 
+@functools.cache
 def corpus() -> list[tuple[str, str, bytes]]:
     """(name, kind, bytes): the cases of issue 17's adversarial run, each refused or read cleanly."""
     hour_beats = 2 * 3600  # beats of an hour at 120 BPM
@@ -220,7 +222,8 @@ READERS: dict[str, Callable[[Path], None]] = {"midi": read_midi, "bvh": read_bvh
 class Outcome:
     kind: str
     result: str  # ok, clean, traceback, multiline, slow
-    seconds: float
+    seconds: float  # wall clock
+    cpu_seconds: float  # this process's CPU: what a busy machine does not inflate
     detail: str = ""
 
 
@@ -246,16 +249,19 @@ def run_one(kind: str, data: bytes, folder: Path, time_limit_s: float = TIME_LIM
     """Write ``data`` as a file of ``kind`` into ``folder`` and read it with Gunbu's reader."""
     path = folder / f"input{SUFFIX[kind]}"
     path.write_bytes(data)
-    t0 = time.perf_counter()
+    t0, c0 = time.perf_counter(), time.process_time()
+
+    def outcome(result: str, detail: str = "") -> Outcome:
+        return Outcome(kind, result, time.perf_counter() - t0, time.process_time() - c0, detail)
+
     try:
         with _deadline(time_limit_s):
             READERS[kind](path)
     except _TooSlow:
-        return Outcome(kind, "slow", time.perf_counter() - t0, f"over {time_limit_s:g} s")
+        return outcome("slow", f"over {time_limit_s:g} s")
     except GunbuError as exc:
-        took = time.perf_counter() - t0
         msg = str(exc)
-        return Outcome(kind, "clean" if "\n" not in msg and msg else "multiline", took, msg[:200])
+        return outcome("clean" if "\n" not in msg and msg else "multiline", msg[:200])
     except Exception as exc:  # noqa: BLE001 - a bug in a reader: what the fuzzing is for
-        return Outcome(kind, "traceback", time.perf_counter() - t0, f"{type(exc).__name__}: {exc}"[:300])
-    return Outcome(kind, "ok", time.perf_counter() - t0)
+        return outcome("traceback", f"{type(exc).__name__}: {exc}"[:300])
+    return outcome("ok")
