@@ -192,10 +192,18 @@ class DestinationLock:
     run's stays, unlocked, and the next run takes it over and removes it).
     """
 
-    def __init__(self, dest: Destination) -> None:
-        self.dest = dest
-        self.path = dest.real.parent / f".{dest.real.name}.lock"
+    def __init__(self, dest: Destination | Path, option: str = "--out") -> None:
+        real = dest.real if isinstance(dest, Destination) else Path(os.path.abspath(dest))
+        self.shown = f"{option} {dest.path if isinstance(dest, Destination) else dest}"
+        self.path = real.parent / f".{real.name}.lock"
         self.fd: int | None = None
+
+    def __enter__(self) -> DestinationLock:
+        self.acquire()
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        self.release()
 
     def acquire(self) -> None:
         import fcntl  # POSIX; Gunbu runs on Linux and macOS
@@ -204,18 +212,15 @@ class DestinationLock:
             try:
                 fd = os.open(self.path, os.O_RDWR | os.O_CREAT | os.O_NOFOLLOW, 0o644)
             except OSError as exc:
-                raise InputError(
-                    f"--out {self.dest.path}: cannot write the show there ({exc.strerror or exc}); "
-                    "choose another --out"
-                ) from None
+                raise InputError(f"{self.shown}: cannot write there ({exc.strerror or exc})") from None
             try:
                 fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
             except OSError:
                 owner = os.read(fd, 32).decode("ascii", "replace").strip()
                 os.close(fd)
                 raise InputError(
-                    f"--out {self.dest.path}: another gunbu run{f' (process {owner})' if owner else ''} "
-                    "is writing this folder; wait for it to finish or choose another --out"
+                    f"{self.shown}: another gunbu run{f' (process {owner})' if owner else ''} "
+                    "is writing this folder; wait for it to finish or choose another folder"
                 ) from None
             # The file may have been removed by the run that held it just before: lock the new one.
             try:

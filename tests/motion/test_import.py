@@ -248,3 +248,17 @@ def test_real_capture_cuts_into_tagged_moves_at_a_dance_tempo(shared_data):
     assert len(take.clips) >= 8
     assert len({c.tags.focus for c in take.clips}) >= 2  # not everything tagged alike
     assert all(c.fps == 30.0 for c in take.clips)
+
+
+def test_an_import_into_a_library_another_run_holds_stops_and_a_dead_import_is_cleared(tmp_path):
+    from gunbu.destination import DestinationLock
+
+    take = write(tmp_path, "take.bvh", seconds=4.0)
+    dead = tmp_path / ".lib.import-abcd1234"  # what a killed import left
+    dead.mkdir()
+    (dead / "take_01.npz").write_bytes(b"PK")
+    with DestinationLock(tmp_path / "lib"):
+        with pytest.raises(InputError, match="another gunbu run"):
+            import_bvh_files([take], tmp_path / "lib", Progress(quiet=True))
+    import_bvh_files([take], tmp_path / "lib", Progress(quiet=True))
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["lib", "take.bvh"]

@@ -21,6 +21,7 @@ from typing import Any
 
 import numpy as np
 
+from gunbu.destination import DestinationLock
 from gunbu.errors import InputError
 from gunbu.motion import bvh, segment
 from gunbu.motion.clip import Clip
@@ -221,12 +222,32 @@ def import_bvh_files(
 
 
 def _write_library(takes: list[ImportedTake], out_dir: Path) -> None:
-    """The takes' moves and the updated index into ``out_dir``, through a temporary folder beside it."""
+    """The takes' moves and the updated index into ``out_dir``, through a temporary folder beside it,
+    holding the folder's lock (two imports into one library would lose one's index entries)."""
     try:
         out_dir.parent.mkdir(parents=True, exist_ok=True)
-        tmp = Path(tempfile.mkdtemp(prefix=f".{out_dir.name}.import-", dir=out_dir.parent))
     except OSError as e:
         raise InputError(f"{out_dir}: cannot create the move library there ({e.strerror})") from None
+    with DestinationLock(out_dir):
+        _remove_dead_imports(out_dir)
+        try:
+            tmp = Path(tempfile.mkdtemp(prefix=f".{out_dir.name}.import-", dir=out_dir.parent))
+        except OSError as e:
+            raise InputError(f"{out_dir}: cannot create the move library there ({e.strerror})") from None
+        _write_into(takes, out_dir, tmp)
+
+
+def _remove_dead_imports(out_dir: Path) -> None:
+    """Temporary folders of killed imports into ``out_dir`` (under its lock: their runs are gone),
+    when they hold nothing but moves and an index."""
+    pattern = re.compile(re.escape(f".{out_dir.name}.import-") + "[a-z0-9_]{8}")
+    for entry in out_dir.parent.iterdir():
+        if pattern.fullmatch(entry.name) and entry.is_dir() and not entry.is_symlink():
+            if all(f.is_file() and f.suffix in (".npz", ".json") for f in entry.iterdir()):
+                shutil.rmtree(entry, ignore_errors=True)
+
+
+def _write_into(takes: list[ImportedTake], out_dir: Path, tmp: Path) -> None:
     index = _read_index(out_dir)
     stale: list[str] = []
     try:
