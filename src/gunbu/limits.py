@@ -89,7 +89,7 @@ def _duration_by_librosa(path: Path, what: str) -> float:
             return float(librosa.get_duration(path=str(path)))
     except Exception:
         raise InputError(
-            f"{what}: not a readable recording; give a wav, mp3, ogg, flac or aiff file"
+            f"{what}: not a readable audio file; give a wav, mp3, ogg, flac or aiff recording"
         ) from None
 
 
