@@ -260,3 +260,16 @@ def test_kill_9_then_a_second_run_leaves_no_temporary_folder(song: Path, tmp_pat
     third = subprocess.run(_gunbu(*cmd), capture_output=True, text=True, timeout=300)
     assert third.returncode == 0, third.stderr
     assert sorted(p.name for p in tmp_path.iterdir()) == ["show"]
+
+
+def test_a_long_show_json_is_recognised_without_parsing_it(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    import gunbu.destination as destination
+
+    monkeypatch.setattr(destination, "_PARSE_SHOW_BYTES", 10)
+    (tmp_path / "a").mkdir()
+    (tmp_path / "a" / "show.json").write_text('{"counts":[1,2,3],"format":"gunbu.show/1","moves":[]}\n')
+    (tmp_path / "b").mkdir()
+    (tmp_path / "b" / "show.json").write_text('{"counts":[1,2,3],"format":"other/1","moves":[]}\n')
+    assert examine(tmp_path / "a").is_show and not examine(tmp_path / "b").is_show

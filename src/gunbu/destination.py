@@ -11,6 +11,7 @@ nowhere else (:func:`is_gunbu_name`); a destination is replaced whole only when 
 from __future__ import annotations
 
 import json
+import mmap
 import os
 import re
 import shutil
@@ -35,6 +36,7 @@ _DANCER_FILE = re.compile(r"[0-9]{2}\.bvh")
 _TEMP_SUFFIX = r"\.tmp-[a-z0-9_]{8}"
 _OLD_SUFFIX = r"\.old-[0-9]+"
 _MAX_LISTED = 3  # foreign names quoted in a message
+_PARSE_SHOW_BYTES = 16 * 2**20
 
 
 def is_gunbu_name(relative: str) -> bool:
@@ -83,12 +85,17 @@ def examine(folder: Path) -> FolderContents:
 
 
 def _is_show_json(path: Path) -> bool:
+    """show.json is a gunbu.show/1 document: parsed when small; a long show's (hundreds of MB) is
+    searched for the key Gunbu's canonical writer puts in it, without reading it into memory."""
     try:
-        with path.open("rb") as f:
-            doc = json.load(f)
+        if path.stat().st_size <= _PARSE_SHOW_BYTES:
+            with path.open("rb") as f:
+                doc = json.load(f)
+            return isinstance(doc, dict) and doc.get("format") == SHOW_FORMAT
+        with path.open("rb") as f, mmap.mmap(f.fileno(), 0, access=mmap.ACCESS_READ) as m:
+            return m[:1] == b"{" and m.find(b'"format":"' + SHOW_FORMAT.encode() + b'"') >= 0
     except (OSError, ValueError, RecursionError):
         return False
-    return isinstance(doc, dict) and doc.get("format") == SHOW_FORMAT
 
 
 def _listed(names: tuple[str, ...]) -> str:
