@@ -240,7 +240,8 @@ def _gunbu(*args: str) -> list[str]:
     ]
 
 
-def test_kill_9_then_a_second_run_leaves_no_temporary_folder(song: Path, tmp_path: Path) -> None:
+def test_kill_9_then_a_second_run_leaves_no_temporary_folder(tmp_path: Path) -> None:
+    song = write_demo_song("long", tmp_path / "long.mid")  # 3 minutes: the first run is still working
     out = tmp_path / "show"
     cmd = ["generate", str(song), "--dancers", "2", "--out", str(out), "--no-audio", "--lights", "off", "-q"]
     proc = subprocess.Popen(_gunbu(*cmd), stderr=subprocess.PIPE, text=True)
@@ -251,6 +252,7 @@ def test_kill_9_then_a_second_run_leaves_no_temporary_folder(song: Path, tmp_pat
         assert list(tmp_path.glob(".show.tmp-*")), "the run never started writing"
         # A second run while the first works: refused at once, one line, the first one's folder kept.
         second = subprocess.run(_gunbu(*cmd), capture_output=True, text=True, timeout=60)
+        assert proc.poll() is None, "the first run ended before the second tried"
         assert second.returncode == 2
         assert second.stderr.count("\n") == 1 and "another gunbu run" in second.stderr
     finally:
@@ -259,7 +261,7 @@ def test_kill_9_then_a_second_run_leaves_no_temporary_folder(song: Path, tmp_pat
     assert list(tmp_path.glob(".show.tmp-*")) and not out.exists()
     third = subprocess.run(_gunbu(*cmd), capture_output=True, text=True, timeout=300)
     assert third.returncode == 0, third.stderr
-    assert sorted(p.name for p in tmp_path.iterdir()) == ["show"]
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["long.mid", "show"]
 
 
 def test_a_long_show_json_is_recognised_without_parsing_it(
