@@ -2,11 +2,13 @@
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 from pathlib import Path
 
 from gunbu.errors import InputError
 from gunbu.formats import AUDIO_NAMES, is_audio
+from gunbu.limits import MAX_SONG_S, check_recording
 
 
 @dataclass(frozen=True)
@@ -22,8 +24,12 @@ class ShowOptions:
     midi: Path | None = None
     stage: tuple[float, float] | None = None  # (width, depth) in metres; None: gunbu.stage.Stage's
     explain: bool = False
-    force: bool = False
+    force: bool = False  # write into a folder holding other files, keeping them
+    replace: bool = False  # replace the whole output folder, whatever it holds
     render_audio: bool = True  # benchmarks switch the synthesiser off
+
+
+MAX_SEED = 2**32 - 1  # the planner's random streams take the seed modulo 2**32 (choreo/seeding.py)
 
 
 def check_song_path(song: Path) -> Path:
@@ -37,18 +43,18 @@ def check_song_path(song: Path) -> Path:
 
 def check_options(opts: ShowOptions) -> None:
     """Check the files that options name before any work, so a typo fails in a second, not after."""
+    if not 0 <= opts.seed <= MAX_SEED:
+        raise InputError(f"--seed must be a whole number from 0 to {MAX_SEED}, got {opts.seed}")
+    if not (math.isfinite(opts.audio_offset_s) and abs(opts.audio_offset_s) <= MAX_SONG_S):
+        raise InputError(
+            f"--audio-offset must be a number of seconds within ±{MAX_SONG_S:.0f}, got {opts.audio_offset_s:g}"
+        )
     if opts.audio is not None and not opts.no_audio:
         audio = check_song_path(opts.audio)
         if not is_audio(audio):
             raise InputError(f"--audio {audio}: not an audio file name (give {AUDIO_NAMES})")
-        try:
-            import soundfile  # 0.25 s to import: only when a recording is given with --audio
-
-            soundfile.info(str(audio))
-        except Exception:
-            raise InputError(
-                f"--audio {audio}: not a readable recording; give a wav, mp3, ogg, flac or aiff file"
-            ) from None
+        # The same checks as a recording given as SONG (gunbu.limits): length, samples, silence.
+        check_recording(audio, f"--audio {audio}")
     if opts.midi is not None:
         check_song_path(opts.midi)
     if opts.library_dir is not None:

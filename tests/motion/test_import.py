@@ -199,21 +199,23 @@ def test_a_bad_file_leaves_the_library_untouched_and_exits_2(tmp_path, capsys):
     assert sorted(p.name for p in lib_dir.iterdir()) == before
 
 
-def test_import_says_which_bones_did_not_map_even_when_quiet(tmp_path, capsys):
+def test_import_says_which_bones_did_not_map_but_not_when_quiet(tmp_path, capsys):
     path = write(tmp_path, "partial.bvh", seconds=4.0)
     path.write_text(path.read_text().replace("JOINT leftToes", "JOINT leftToeTip"))
-    import_bvh_files([path], tmp_path / "lib", Progress(quiet=True))
-    out = capsys.readouterr().out
-    assert "partial.bvh" in out and "leftToes" in out and "leftToeTip" in out
+    import_bvh_files([path], tmp_path / "lib", Progress())
+    err = capsys.readouterr().err
+    assert "note: partial.bvh" in err and "leftToes" in err and "leftToeTip" in err
     assert Library.from_dir(tmp_path / "lib").names()
+    import_bvh_files([path], tmp_path / "lib", Progress(quiet=True))  # issue 17: --quiet is quiet
+    assert "note:" not in str(capsys.readouterr())
 
 
 def test_a_take_too_short_for_a_count_is_skipped_with_a_note(tmp_path, capsys):
     good = write(tmp_path, "good.bvh", seconds=4.0)
     short = write(tmp_path, "blip.bvh", seconds=0.2)
-    clips = import_bvh_files([good, short], tmp_path / "lib", Progress(quiet=True))
+    clips = import_bvh_files([good, short], tmp_path / "lib", Progress())
     assert clips and all(c.name.startswith("good") for c in clips)
-    assert "skipped" in capsys.readouterr().out
+    assert "note: skipped" in capsys.readouterr().err
     assert main(["import-bvh", str(short), "--out", str(tmp_path / "lib2")]) == 2
     assert not (tmp_path / "lib2").exists()
 
@@ -246,3 +248,17 @@ def test_real_capture_cuts_into_tagged_moves_at_a_dance_tempo(shared_data):
     assert len(take.clips) >= 8
     assert len({c.tags.focus for c in take.clips}) >= 2  # not everything tagged alike
     assert all(c.fps == 30.0 for c in take.clips)
+
+
+def test_an_import_into_a_library_another_run_holds_stops_and_a_dead_import_is_cleared(tmp_path):
+    from gunbu.destination import DestinationLock
+
+    take = write(tmp_path, "take.bvh", seconds=4.0)
+    dead = tmp_path / ".lib.import-abcd1234"  # what a killed import left
+    dead.mkdir()
+    (dead / "take_01.npz").write_bytes(b"PK")
+    with DestinationLock(tmp_path / "lib"):
+        with pytest.raises(InputError, match="another gunbu run"):
+            import_bvh_files([take], tmp_path / "lib", Progress(quiet=True))
+    import_bvh_files([take], tmp_path / "lib", Progress(quiet=True))
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["lib", "take.bvh"]

@@ -21,6 +21,7 @@ from typing import Any
 
 import numpy as np
 
+from gunbu.destination import DestinationLock
 from gunbu.errors import InputError
 from gunbu.motion import bvh, segment
 from gunbu.motion.clip import Clip
@@ -201,7 +202,7 @@ def import_bvh_files(
         r = take.retargeted
         progress.step(f"{f.name}: {len(take.clips)} moves at {take.grid.tempo_bpm:.1f} BPM ({r.summary()})")
     for why in skipped:
-        progress.result(f"note: skipped {why}")
+        progress.info(f"note: skipped {why}")
     if not takes:
         raise InputError(
             f"no moves to import: {skipped[0]}"
@@ -221,12 +222,32 @@ def import_bvh_files(
 
 
 def _write_library(takes: list[ImportedTake], out_dir: Path) -> None:
-    """The takes' moves and the updated index into ``out_dir``, through a temporary folder beside it."""
+    """The takes' moves and the updated index into ``out_dir``, through a temporary folder beside it,
+    holding the folder's lock (two imports into one library would lose one's index entries)."""
     try:
         out_dir.parent.mkdir(parents=True, exist_ok=True)
-        tmp = Path(tempfile.mkdtemp(prefix=f".{out_dir.name}.import-", dir=out_dir.parent))
     except OSError as e:
         raise InputError(f"{out_dir}: cannot create the move library there ({e.strerror})") from None
+    with DestinationLock(out_dir):
+        _remove_dead_imports(out_dir)
+        try:
+            tmp = Path(tempfile.mkdtemp(prefix=f".{out_dir.name}.import-", dir=out_dir.parent))
+        except OSError as e:
+            raise InputError(f"{out_dir}: cannot create the move library there ({e.strerror})") from None
+        _write_into(takes, out_dir, tmp)
+
+
+def _remove_dead_imports(out_dir: Path) -> None:
+    """Temporary folders of killed imports into ``out_dir`` (under its lock: their runs are gone),
+    when they hold nothing but moves and an index."""
+    pattern = re.compile(re.escape(f".{out_dir.name}.import-") + "[a-z0-9_]{8}")
+    for entry in out_dir.parent.iterdir():
+        if pattern.fullmatch(entry.name) and entry.is_dir() and not entry.is_symlink():
+            if all(f.is_file() and f.suffix in (".npz", ".json") for f in entry.iterdir()):
+                shutil.rmtree(entry, ignore_errors=True)
+
+
+def _write_into(takes: list[ImportedTake], out_dir: Path, tmp: Path) -> None:
     index = _read_index(out_dir)
     stale: list[str] = []
     try:
@@ -262,10 +283,10 @@ def _report(takes: list[ImportedTake], clips: list[Clip], out_dir: Path, progres
     for t in takes:
         r = t.retargeted
         if r.unmapped_bones or r.unused_joints:
-            # Said even with --quiet: a partly mapped rig imports, but the user should know what was left.
+            # A partly mapped rig imports; the user should know what was left (not with --quiet, issue 17).
             missing = f"not mapped (kept at rest): {', '.join(r.unmapped_bones)}" if r.unmapped_bones else ""
             unused = f"source joints not used: {', '.join(r.unused_joints)}" if r.unused_joints else ""
-            progress.result(f"note: {t.source.name}: " + "; ".join(x for x in (missing, unused) if x))
+            progress.info(f"note: {t.source.name}: " + "; ".join(x for x in (missing, unused) if x))
     progress.result(
         f"imported {len(clips)} moves ({by_counts} counts; {', '.join(cats)}) from {len(takes)} "
         f"file(s) into {out_dir}; use it with: gunbu generate SONG --library {out_dir}"
