@@ -9,13 +9,13 @@ from pathlib import Path
 from gunbu.choreo import Plan
 from gunbu.choreo import plan as make_plan
 from gunbu.export import (
+    MidiRender,
     recording_for_viewer,
-    render_audio,
     write_dancer_bvh,
-    write_formation_sheet,
     write_glb,
     write_viewer,
 )
+from gunbu.export.audio import start_render
 from gunbu.formats import is_audio
 from gunbu.lighting import LightTrack, design_lights, export_cues
 from gunbu.motion import Library
@@ -28,6 +28,8 @@ from gunbu.stage import Stage
 
 def _draw_sheet(plan_bytes: bytes, pdf: str, png: str) -> None:
     try:
+        from gunbu.export.sheet import write_formation_sheet
+
         write_formation_sheet(pickle.loads(plan_bytes), Path(pdf), Path(png))
     except BaseException:  # the parent draws it again and reports the error in its one line
         raise SystemExit(1) from None
@@ -56,11 +58,32 @@ class SheetWriter:
                 self.proc.kill()
             if self.proc.exitcode == 0 and self.pdf.exists() and self.png.exists():
                 return
+        # matplotlib takes a second to import: only here when the second process could not draw it
+        from gunbu.export.sheet import write_formation_sheet
+
         write_formation_sheet(self.plan, self.pdf, self.png)
 
 
-def build_show(song: Path, folder: Path, opts: ShowOptions, progress: Progress) -> list[str]:
-    """Run every stage and write the output files into ``folder``; return the summary lines."""
+def build_show(
+    song: Path, folder: Path, opts: ShowOptions, progress: Progress, audio: MidiRender | None = None
+) -> list[str]:
+    """Run every stage and write the output files into ``folder``; return the summary lines.
+
+    ``audio``: the song's render already started (:func:`gunbu.export.audio.start_render`), else it
+    starts here; it is stopped when a stage fails.
+    """
+    audio = audio or start_render(song, folder, opts)
+    try:
+        return _build(song, folder, opts, progress, audio)
+    except BaseException:
+        if audio is not None:
+            audio.cancel()
+        raise
+
+
+def _build(
+    song: Path, folder: Path, opts: ShowOptions, progress: Progress, audio: MidiRender | None
+) -> list[str]:
     progress.start(8)
     music = analyze_with_midi(song, opts.midi) if is_audio(song) and opts.midi is not None else analyze(song)
     progress.step(
@@ -101,7 +124,7 @@ def build_show(song: Path, folder: Path, opts: ShowOptions, progress: Progress) 
     progress.step(f"lighting: {sum(len(t.cues) for t in lights)} cues on {len(lights)} spots")
 
     files: dict[str, str] = {}
-    audio_path = _audio(song, folder, opts, progress)
+    audio_path = audio.result(progress) if audio is not None else _audio(song, folder, opts)
     if audio_path is not None:
         files["audio"] = audio_path.name
     progress.step("audio: " + (audio_path.name if audio_path else "none (the viewer plays silently)"))
@@ -128,15 +151,15 @@ def build_show(song: Path, folder: Path, opts: ShowOptions, progress: Progress) 
     ]
 
 
-def _audio(song: Path, folder: Path, opts: ShowOptions, progress: Progress) -> Path | None:
-    """The viewer's sound: the --audio recording, the song's own recording, or the MIDI rendered."""
+def _audio(song: Path, folder: Path, opts: ShowOptions) -> Path | None:
+    """The viewer's sound when it is not rendered: the --audio recording or the song's own recording."""
     if opts.no_audio:
         return None
     if opts.audio is not None:
         return recording_for_viewer(check_song_path(opts.audio), folder)
     if is_audio(song):
         return recording_for_viewer(song, folder)
-    return render_audio(song, folder, progress=progress) if opts.render_audio else None
+    return None
 
 
 def _write_scene(

@@ -56,13 +56,19 @@ def generate(song: Path, out_dir: Path | None, opts: ShowOptions, progress: Prog
     umask = os.umask(0)
     os.umask(umask)
     tmp.chmod(0o777 & ~umask)  # mkdtemp makes 0700; the show folder is an ordinary folder
-    # The stages take over a second to import: bad input and options have been refused before it.
-    from gunbu.build import build_show
+    # A MIDI song's sound renders on another thread from here on (issue 16).
+    from gunbu.export.audio import start_render
 
+    audio = start_render(song, tmp, opts)
     try:
-        summary = build_show(song, tmp, opts, progress)
+        # The stages take a while to import: bad input and options have been refused before it.
+        from gunbu.build import build_show
+
+        summary = build_show(song, tmp, opts, progress, audio)
         _move_into_place(tmp, out_dir)
     except BaseException:
+        if audio is not None:
+            audio.cancel()
         shutil.rmtree(tmp, ignore_errors=True)
         raise
     for line in summary:

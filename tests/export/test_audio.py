@@ -61,3 +61,66 @@ def test_a_broken_midi_file_gives_silence_not_a_crash(tmp_path: Path) -> None:
     bad.write_bytes(b"this is not a MIDI file")
     assert render_audio(bad, tmp_path, progress=type("P", (), {"info": lambda self, t: None})()) is None
     assert not (tmp_path / "audio.mp3").exists()
+
+
+def _short_midi(path: Path, seconds: float = 6.0) -> Path:
+    import mido
+
+    mid = mido.MidiFile(ticks_per_beat=480)
+    track = mido.MidiTrack()
+    mid.tracks.append(track)
+    track.append(mido.MetaMessage("set_tempo", tempo=500_000))
+    for _ in range(int(seconds * 2)):
+        track += [mido.Message("note_on", note=60, velocity=100, time=0)]
+        track += [mido.Message("note_off", note=60, velocity=0, time=480)]
+    mid.save(path)
+    return path
+
+
+def _needs_synth() -> None:
+    if audio.find_synthesizer() is None or audio.find_soundfont() is None:
+        pytest.skip("needs fluidsynth and a General MIDI SoundFont (installed by make test)")
+
+
+@pytest.mark.parametrize("gain", [8.0, 0.002])
+def test_a_clipping_or_very_quiet_render_is_rendered_again_to_the_peak_level(
+    gain: float, tmp_path: Path, monkeypatch
+) -> None:
+    _needs_synth()
+    import numpy as np
+    import soundfile as sf
+
+    monkeypatch.setattr(audio, "STREAM_GAIN", gain)
+    out = render_audio(_short_midi(tmp_path / "s.mid"), tmp_path)
+    assert out is not None
+    y, _ = sf.read(str(out), dtype="float32")
+    peak_dbfs = 20 * np.log10(np.abs(y).max())
+    assert abs(peak_dbfs - audio.PEAK_DBFS) < 1.0  # MP3 moves the peak a little, not 18 dB
+
+
+def test_the_silent_tail_is_cut(tmp_path: Path) -> None:
+    _needs_synth()
+    import soundfile as sf
+
+    out = render_audio(_short_midi(tmp_path / "s.mid", seconds=6.0), tmp_path)
+    assert out is not None
+    # 6 s of notes, then the release and TAIL_S: FluidSynth alone plays on for seconds of silence.
+    assert 6.0 < sf.info(str(out)).duration < 8.0
+
+
+def test_a_cancelled_render_stops_the_synthesiser_and_leaves_no_file(tmp_path: Path) -> None:
+    _needs_synth()
+    job = audio.MidiRender(_short_midi(tmp_path / "s.mid", seconds=120.0), tmp_path / "audio.mp3")
+    job.cancel()
+    assert not job._thread.is_alive()
+    assert job._proc is None or job._proc.poll() is not None
+    assert job.result() is None and not (tmp_path / "audio.mp3").exists()
+
+
+def test_only_a_midi_song_with_sound_starts_a_render(tmp_path: Path) -> None:
+    from gunbu.options import ShowOptions
+
+    song = _short_midi(tmp_path / "s.mid")
+    assert audio.start_render(song, tmp_path, ShowOptions(no_audio=True)) is None
+    assert audio.start_render(song, tmp_path, ShowOptions(render_audio=False)) is None
+    assert audio.start_render(tmp_path / "song.wav", tmp_path, ShowOptions()) is None

@@ -1,32 +1,40 @@
-"""Everything a show is written as: scene.glb, dancers/NN.bvh, formations.pdf/png, audio, show.html."""
+"""Everything a show is written as: scene.glb, dancers/NN.bvh, formations.pdf/png, audio, show.html.
+
+The writers are imported when first used (PEP 562), so a command imports only the ones it needs:
+``gunbu generate`` starts the song's sound (:mod:`gunbu.export.audio`) before any stage is loaded,
+and matplotlib is loaded only by the process that draws a formation sheet.
+"""
 
 from __future__ import annotations
 
-from pathlib import Path
+import importlib
+from typing import TYPE_CHECKING, Any
 
-from gunbu.choreo.model import Plan
-from gunbu.export.audio import recording_for_viewer, render_audio
-from gunbu.export.dancer_bvh import write_dancer_bvh
-from gunbu.export.folder import write_show_folder
-from gunbu.export.glb import write_glb
-from gunbu.export.viewer import write_viewer
+if TYPE_CHECKING:
+    from gunbu.export.audio import MidiRender, recording_for_viewer, render_audio
+    from gunbu.export.dancer_bvh import write_dancer_bvh
+    from gunbu.export.folder import write_show_folder
+    from gunbu.export.glb import write_glb
+    from gunbu.export.sheet import write_formation_sheet
+    from gunbu.export.viewer import write_viewer
+
+_WHERE = {
+    "MidiRender": "audio",
+    "recording_for_viewer": "audio",
+    "render_audio": "audio",
+    "write_dancer_bvh": "dancer_bvh",
+    "write_formation_sheet": "sheet",
+    "write_glb": "glb",
+    "write_show_folder": "folder",
+    "write_viewer": "viewer",
+}
+
+__all__ = sorted(_WHERE)
 
 
-def write_formation_sheet(plan: Plan, pdf_path: str | Path, png_path: str | Path) -> tuple[Path, Path]:
-    """formations.pdf and formations.png (:func:`gunbu.export.sheet.write_formation_sheet`)."""
-    # matplotlib takes a second to import: only the process that draws a sheet loads it (gunbu
-    # generate draws it in a second process while this one bakes the show).
-    from gunbu.export.sheet import write_formation_sheet as _write
-
-    return _write(plan, pdf_path, png_path)
-
-
-__all__ = [
-    "recording_for_viewer",
-    "render_audio",
-    "write_dancer_bvh",
-    "write_formation_sheet",
-    "write_glb",
-    "write_show_folder",
-    "write_viewer",
-]
+def __getattr__(name: str) -> Any:
+    if name not in _WHERE:
+        raise AttributeError(f"module 'gunbu.export' has no attribute {name!r}")
+    value = getattr(importlib.import_module(f"gunbu.export.{_WHERE[name]}"), name)
+    globals()[name] = value
+    return value

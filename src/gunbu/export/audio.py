@@ -1,11 +1,20 @@
 """audio.*: the song the viewer plays — rendered from its MIDI, or the user's recording.
 
-From MIDI: FluidSynth with a General MIDI SoundFont.
+From MIDI: FluidSynth with the best General MIDI SoundFont installed renders the song as raw float
+samples into a pipe, and LAME (the ``lameenc`` wheel) encodes them to MP3 block by block while the
+synthesiser is still playing: constant 160 kbit/s (1.2 MB a minute, under the 6 MB per 4 minutes of
+issue 8) at LAME's quality 5, about five times faster than libsndfile's MP3 encoder (issue 16).
+:class:`MidiRender` does this on a background thread, so ``gunbu generate`` starts it before the
+analysis and the render overlaps everything else. MP3 plays in Chromium, Firefox and Safari.
 
-FluidSynth (the ``fluidsynth`` command, Debian package ``fluidsynth``) writes a WAV; soundfile
-(libsndfile's LAME encoder) compresses it to MP3 at a constant 160 kbit/s, 1.2 MB a minute,
-so a 4-minute song stays under the 6 MB budget of issue 8. Without a synthesiser or a SoundFont,
-or when rendering fails, :func:`render_audio` returns None: the show is still built, silent.
+Loudness: the synthesiser plays at :data:`STREAM_GAIN`, which puts the peak of General MIDI songs a
+few dB under full scale; a song whose peak lands outside [:data:`ACCEPT_DBFS`, 0) dBFS (it would clip,
+or is very quiet) is rendered a second time with the gain that puts its peak at :data:`PEAK_DBFS`.
+FluidSynth keeps playing silence after the last note: blocks under :data:`SILENCE_DBFS` below the
+peak are held back and only :data:`TAIL_S` of them is kept at the end.
+
+Without a synthesiser or a SoundFont, or when rendering fails, the result is None with a note: the
+show is still built, silent.
 """
 
 from __future__ import annotations
@@ -14,31 +23,49 @@ import os
 import shutil
 import subprocess
 import sys
-import tempfile
+import threading
+from collections.abc import Iterator
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 
 from gunbu.errors import InputError
-from gunbu.formats import plays_in_browsers
+from gunbu.formats import is_audio, plays_in_browsers
+from gunbu.options import ShowOptions
 from gunbu.progress import Progress
 
 SOUNDFONT_DIRS = (
     Path("/usr/share/sounds/sf2"),
+    Path("/usr/share/sounds/sf3"),
     Path("/usr/share/soundfonts"),
     Path("/usr/local/share/soundfonts"),
 )
-# Best first: FluidR3 is the fuller General MIDI set; TimGM6mb is the small one Debian also ships.
-SOUNDFONT_NAMES = ("FluidR3_GM.sf2", "default-GM.sf2", "TimGM6mb.sf2", "GeneralUser GS.sf2")
+# Best first: the full General MIDI sets (FluidR3 141 MB, GeneralUser, MuseScore's), then whatever
+# Debian's default-GM.sf2 alternative points at, then the small TimGM6mb (6 MB) Debian also ships.
+SOUNDFONT_NAMES = (
+    "FluidR3_GM.sf2",
+    "GeneralUser GS.sf2",
+    "GeneralUser-GS.sf2",
+    "MuseScore_General.sf3",
+    "MuseScore_General.sf2",
+    "FluidR3_GM.sf3",
+    "default-GM.sf2",
+    "TimGM6mb.sf2",
+)
 SAMPLE_RATE_HZ = 44100
-# FluidSynth's master gain; the mix is then normalised to PEAK_DBFS, so this only avoids clipping.
-SYNTH_GAIN = 0.3
-PEAK_DBFS = -1.0
-# libsndfile maps compression_level 0..1 onto the MP3 bit rate (high level = small file):
-# 0.6 gives 160 kbit/s (measured), 4.8 MB for 4 minutes.
-MP3_COMPRESSION_LEVEL = 0.6
-RENDER_TIMEOUT_S = 180.0
-ENCODE_BLOCK_FRAMES = SAMPLE_RATE_HZ * 10
+CHANNELS = 2
+# FluidSynth's master gain for the first (streamed) render: RWC-MDB-P-2001 No. 4 peaks at -2.9 dBFS
+# with it on TimGM6mb, the demo songs lower.
+STREAM_GAIN = 0.35
+PEAK_DBFS = -1.0  # a second render puts the peak here
+ACCEPT_DBFS = -12.0  # a streamed render peaking between this and 0 dBFS is kept as it is
+MP3_KBPS = 160
+# LAME's speed/quality trade-off (0 best, 9 fastest): 5 is twice as fast as 2 with no audible
+# difference at 160 kbit/s on a General MIDI render; 3.3 s of CPU for 4 minutes (libsndfile: 15 s).
+MP3_QUALITY = 5
+RENDER_TIMEOUT_S = 600.0
+BLOCK_FRAMES = 16384
 # FluidSynth keeps rendering silence for seconds after the last note; cut the tail below this level
 # (relative to the peak), keeping a short fade room after it.
 SILENCE_DBFS = -60.0
@@ -46,12 +73,12 @@ TAIL_S = 0.3
 
 
 def find_soundfont() -> Path | None:
-    """``$GUNBU_SOUNDFONT`` if set, else the first General MIDI SoundFont in the usual folders."""
+    """``$GUNBU_SOUNDFONT`` if set, else the best General MIDI SoundFont in the usual folders."""
     env = os.environ.get("GUNBU_SOUNDFONT")
     if env:
         return Path(env) if Path(env).is_file() else None
-    for d in SOUNDFONT_DIRS:
-        for name in SOUNDFONT_NAMES:
+    for name in SOUNDFONT_NAMES:
+        for d in SOUNDFONT_DIRS:
             if (d / name).is_file():
                 return (d / name).resolve()
     return None
@@ -68,62 +95,191 @@ def _note(progress: Progress | None, text: str) -> None:
         sys.stderr.write(text + "\n")
 
 
-def synthesize_wav(
-    midi_path: Path, wav_path: Path, synth: str, soundfont: Path, timeout_s: float = RENDER_TIMEOUT_S
-) -> None:
-    """Run FluidSynth offline (``-F``): no audio driver, no shell; raises RuntimeError on failure."""
-    cmd = [
-        synth,
-        "-ni",
-        "-q",
-        "-g",
-        str(SYNTH_GAIN),
-        "-r",
-        str(SAMPLE_RATE_HZ),
-        "-T",
-        "wav",
-        "-F",
-        str(wav_path),
-        str(soundfont),
-        str(midi_path),
-    ]
-    try:
-        res = subprocess.run(
-            cmd, stdin=subprocess.DEVNULL, capture_output=True, timeout=timeout_s, check=False
-        )
-    except subprocess.TimeoutExpired:
-        raise RuntimeError(f"fluidsynth did not finish within {timeout_s:.0f} s") from None
-    if res.returncode != 0 or not wav_path.is_file() or wav_path.stat().st_size <= 44:
-        err = (res.stderr or b"").decode("utf-8", "replace").strip().splitlines()
-        raise RuntimeError(f"fluidsynth failed ({err[-1] if err else 'exit status ' + str(res.returncode)})")
+class Mp3Writer:
+    """Interleaved float blocks → a constant-bit-rate MP3 file (LAME through ``lameenc``)."""
+
+    def __init__(self, path: Path, rate: int, channels: int) -> None:
+        import lameenc  # only when a song is given sound (not for --no-audio)
+
+        self.enc = lameenc.Encoder()
+        self.enc.set_bit_rate(MP3_KBPS)
+        self.enc.set_in_sample_rate(rate)
+        self.enc.set_channels(channels)
+        self.enc.set_quality(MP3_QUALITY)
+        self.file = open(path, "wb")  # noqa: SIM115 - closed in close()
+
+    def write(self, block: np.ndarray, gain: float = 1.0) -> None:
+        pcm = np.multiply(block, np.float32(32767.0 * gain), dtype=np.float32)
+        np.clip(pcm, -32768, 32767, out=pcm)
+        pcm = pcm.astype("<i2")
+        self.file.write(self.enc.encode(pcm.tobytes()))
+
+    def close(self) -> None:
+        try:
+            self.file.write(self.enc.flush())
+        finally:
+            self.file.close()
 
 
-def encode_mp3(wav_path: Path, mp3_path: Path) -> Path:
-    """Peak-normalise the WAV (or any recording libsndfile reads), trim its silent tail and write it as constant-bit-rate MP3, block by block."""
-    import soundfile as sf  # 0.25 s to import: only when a song is rendered (not for --no-audio)
+class _TailCutter:
+    """Holds back quiet blocks; they are written once a louder block follows, or cut at the end."""
 
-    data, rate = sf.read(str(wav_path), dtype="float32", always_2d=True)
-    level = np.abs(data).max(axis=1) if data.size else np.zeros(0)
-    peak = float(level.max()) if level.size else 0.0
+    def __init__(self, out: Mp3Writer, rate: int, gain: float = 1.0, peak: float = 0.0) -> None:
+        self.out, self.gain, self.peak = out, gain, peak
+        self.tail_frames = int(TAIL_S * rate)
+        self.held: list[np.ndarray] = []
+
+    def add(self, block: np.ndarray) -> None:
+        level = float(np.abs(block).max()) if block.size else 0.0
+        self.peak = max(self.peak, level)
+        if level <= self.peak * 10 ** (SILENCE_DBFS / 20):
+            self.held.append(block)
+            return
+        for b in self.held:
+            self.out.write(b, self.gain)
+        self.held = []
+        self.out.write(block, self.gain)
+
+    def finish(self) -> None:
+        if self.held:
+            self.out.write(np.concatenate(self.held)[: self.tail_frames], self.gain)
+        self.out.close()
+
+
+class MidiRender:
+    """``midi`` rendered to ``out`` (an MP3) on a background thread; :meth:`result` waits for it.
+
+    Never raises for a missing synthesiser or SoundFont, or a failed render: :meth:`result` gives
+    None and notes why, and the show builds without sound.
+    """
+
+    def __init__(self, midi: Path, out: Path, timeout_s: float = RENDER_TIMEOUT_S) -> None:
+        self.midi, self.out, self.timeout_s = Path(midi), Path(out), timeout_s
+        self.notes: list[str] = []
+        self.path: Path | None = None
+        self._stop = threading.Event()
+        self._proc: subprocess.Popen[bytes] | None = None
+        self._thread = threading.Thread(target=self._run, name="gunbu-audio", daemon=True)
+        self._thread.start()
+
+    def result(self, progress: Progress | None = None) -> Path | None:
+        self._thread.join()
+        for text in self.notes:
+            _note(progress, text)
+        return self.path
+
+    def cancel(self) -> None:
+        """Stop the synthesiser and the encoder (a failed or interrupted run)."""
+        self._stop.set()
+        proc = self._proc
+        if proc is not None and proc.poll() is None:
+            proc.kill()
+        self._thread.join(timeout=10)
+        self.out.unlink(missing_ok=True)
+
+    def _run(self) -> None:
+        synth, soundfont = find_synthesizer(), find_soundfont()
+        if synth is None:
+            self.notes.append(
+                "no sound: FluidSynth is not installed (apt install fluidsynth); the show is silent"
+            )
+            return
+        if soundfont is None:
+            self.notes.append(
+                "no sound: no General MIDI SoundFont found (apt install fluid-soundfont-gm, or set "
+                "GUNBU_SOUNDFONT); the show is silent"
+            )
+            return
+        try:
+            peak = self._render(synth, soundfont, STREAM_GAIN)
+            if peak <= 0:
+                raise RuntimeError("the rendered song is silent")
+            if not 10 ** (ACCEPT_DBFS / 20) <= peak < 1.0 and not self._stop.is_set():
+                self._render(synth, soundfont, STREAM_GAIN * 10 ** (PEAK_DBFS / 20) / peak)
+            if not self._stop.is_set():
+                self.path = self.out
+        except Exception as e:  # OSError, RuntimeError, lameenc's errors: never fail the show
+            self.out.unlink(missing_ok=True)
+            if not self._stop.is_set():
+                self.notes.append(f"no sound: rendering {self.midi.name} failed: {e}; the show is silent")
+
+    def _render(self, synth: str, soundfont: Path, gain: float) -> float:
+        """One FluidSynth run at ``gain`` streamed into the MP3; returns the peak (1.0 = full scale)."""
+        cmd = [synth, "-ni", "-q", "-g", f"{gain:.6f}", "-r", str(SAMPLE_RATE_HZ), "-O", "float"]
+        cmd += ["-T", "raw", "-F", "-", str(soundfont), str(self.midi)]
+        proc = subprocess.Popen(cmd, stdin=subprocess.DEVNULL, stdout=subprocess.PIPE, stderr=subprocess.PIPE)
+        self._proc = proc
+        timer = threading.Timer(self.timeout_s, proc.kill)
+        timer.start()
+        cutter = _TailCutter(Mp3Writer(self.out, SAMPLE_RATE_HZ, CHANNELS), SAMPLE_RATE_HZ)
+        n = 0
+        try:
+            assert proc.stdout is not None
+            for block in _float_blocks(proc.stdout, CHANNELS):
+                if self._stop.is_set():
+                    proc.kill()
+                    break
+                cutter.add(block)
+                n += len(block)
+        finally:
+            timer.cancel()
+            cutter.finish()
+            err = proc.stderr.read() if proc.stderr is not None else b""
+            code = proc.wait()
+        if self._stop.is_set():
+            return 0.0
+        if code != 0 or n == 0:
+            lines = err.decode("utf-8", "replace").strip().splitlines()
+            why = lines[-1] if lines else f"exit status {code}"
+            raise RuntimeError(f"fluidsynth failed ({why})" if code >= 0 else "fluidsynth was stopped")
+        return cutter.peak
+
+
+def _float_blocks(stream: Any, channels: int) -> Iterator[np.ndarray]:
+    """(frames, channels) float32 blocks read from a raw native-endian float stream."""
+    size = BLOCK_FRAMES * channels * 4
+    rest = b""
+    while True:
+        chunk = stream.read(size)
+        if not chunk:
+            break
+        data = rest + chunk
+        whole = len(data) - len(data) % (channels * 4)
+        rest = data[whole:]
+        if whole:
+            yield np.frombuffer(data[:whole], dtype=np.float32).reshape(-1, channels)
+
+
+def start_render(song: Path, folder: Path, opts: ShowOptions) -> MidiRender | None:
+    """The MIDI song's render into ``folder/audio.mp3`` started on a background thread (issue 16: it
+    overlaps the analysis and the plan), or None when the show's sound is not rendered from MIDI."""
+    if opts.no_audio or opts.audio is not None or is_audio(song) or not opts.render_audio:
+        return None
+    return MidiRender(song, folder / "audio.mp3")
+
+
+def render_audio(midi_path: str | Path, out_dir: str | Path, progress: Progress | None = None) -> Path | None:
+    """Render ``midi_path`` to ``out_dir/audio.mp3`` and wait; None (with a note) when it cannot be done."""
+    return MidiRender(Path(midi_path), Path(out_dir) / "audio.mp3").result(progress)
+
+
+def encode_mp3(recording: Path, mp3_path: Path) -> Path:
+    """Peak-normalise a recording libsndfile reads, trim its silent tail and write it as MP3."""
+    import soundfile as sf  # 0.25 s to import: only when a recording is re-encoded
+
+    info = sf.info(str(recording))
+    with sf.SoundFile(str(recording)) as f:
+        peak = max((float(np.abs(b).max()) for b in f.blocks(65536, dtype="float32") if b.size), default=0.0)
     if peak <= 0:
-        raise RuntimeError("the rendered song is silent")
-    loud = np.nonzero(level > peak * 10 ** (SILENCE_DBFS / 20))[0]
-    data = data[: min(len(data), int(loud[-1]) + 1 + int(TAIL_S * rate))]
-    if peak > 0:
-        data *= np.float32(10 ** (PEAK_DBFS / 20) / peak)
-    with sf.SoundFile(
-        str(mp3_path),
-        "w",
-        samplerate=rate,
-        channels=data.shape[1],
-        format="MP3",
-        subtype="MPEG_LAYER_III",
-        compression_level=MP3_COMPRESSION_LEVEL,
-        bitrate_mode="CONSTANT",
-    ) as f:
-        # libsndfile's encoders are happier with moderate blocks than with one huge write.
-        for start in range(0, len(data), ENCODE_BLOCK_FRAMES):
-            f.write(data[start : start + ENCODE_BLOCK_FRAMES])
+        raise RuntimeError("the recording is silent")
+    channels = min(info.channels, 2)
+    cutter = _TailCutter(
+        Mp3Writer(mp3_path, info.samplerate, channels), info.samplerate, 10 ** (PEAK_DBFS / 20) / peak, peak
+    )
+    with sf.SoundFile(str(recording)) as f:
+        for b in f.blocks(65536, dtype="float32", always_2d=True):
+            cutter.add(b[:, :2] if channels == 2 else b[:, :1])
+    cutter.finish()
     return mp3_path
 
 
@@ -143,39 +299,3 @@ def recording_for_viewer(recording: Path, folder: Path) -> Path:
             f"{recording}: cannot re-encode the recording for the viewer ({e.__class__.__name__}); "
             "give it as wav, mp3, ogg or flac"
         ) from None
-
-
-def render_audio(midi_path: str | Path, out_dir: str | Path, progress: Progress | None = None) -> Path | None:
-    """Render ``midi_path`` to ``out_dir/audio.mp3``; None (with a note) when it cannot be done.
-
-    Never raises for a missing synthesiser, SoundFont or a failed render: the show builds without
-    sound and the viewer says so.
-    """
-    midi_path, out_dir = Path(midi_path), Path(out_dir)
-    synth = find_synthesizer()
-    if synth is None:
-        _note(progress, "no sound: FluidSynth is not installed (apt install fluidsynth); the show is silent")
-        return None
-    soundfont = find_soundfont()
-    if soundfont is None:
-        _note(
-            progress,
-            "no sound: no General MIDI SoundFont found (apt install fluid-soundfont-gm, or set "
-            "GUNBU_SOUNDFONT); the show is silent",
-        )
-        return None
-    out = out_dir / "audio.mp3"
-    with tempfile.TemporaryDirectory(prefix="gunbu-audio-") as tmp:
-        wav = Path(tmp) / "song.wav"
-        try:
-            synthesize_wav(midi_path, wav, synth, soundfont)
-            encode_mp3(wav, out)
-        except (RuntimeError, OSError, ValueError) as e:
-            out.unlink(missing_ok=True)
-            _note(progress, f"no sound: rendering {midi_path.name} failed: {e}; the show is silent")
-            return None
-        except Exception as e:  # soundfile.LibsndfileError and friends: still never fail the show
-            out.unlink(missing_ok=True)
-            _note(progress, f"no sound: encoding failed ({e.__class__.__name__}: {e}); the show is silent")
-            return None
-    return out
