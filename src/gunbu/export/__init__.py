@@ -29,7 +29,16 @@ _WHERE = {
     "write_viewer": "viewer",
 }
 
-__all__ = sorted(_WHERE)
+__all__ = [
+    "MidiRender",
+    "recording_for_viewer",
+    "render_audio",
+    "write_dancer_bvh",
+    "write_formation_sheet",
+    "write_glb",
+    "write_show_folder",
+    "write_viewer",
+]
 
 
 def __getattr__(name: str) -> Any:
