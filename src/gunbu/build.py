@@ -35,6 +35,10 @@ def _draw_sheet(plan_bytes: bytes, pdf: str, png: str) -> None:
         raise SystemExit(1) from None
 
 
+# False where the process lives on (a batch worker): the sheet is drawn in it, matplotlib loaded once.
+SHEET_IN_SECOND_PROCESS = True
+
+
 class SheetWriter:
     """formations.pdf/png drawn in a child process (spawned, so no thread state is inherited);
     when that cannot run, or fails, the sheet is drawn here, so errors surface as usual."""
@@ -42,6 +46,8 @@ class SheetWriter:
     def __init__(self, plan: Plan, pdf: Path, png: Path) -> None:
         self.plan, self.pdf, self.png = plan, pdf, png
         self.proc: multiprocessing.process.BaseProcess | None = None
+        if not SHEET_IN_SECOND_PROCESS:
+            return
         try:
             ctx = multiprocessing.get_context("spawn")
             self.proc = ctx.Process(

@@ -31,6 +31,7 @@ examples:
   gunbu retarget in.bvh out.bvh               a BVH retargeted to Gunbu's skeleton
   gunbu retarget gBR_sFM_cAll_d04_mBR0_ch01.npz out.bvh   an AIST++ sequence on Gunbu's skeleton
   gunbu evaluate out/song                     quality measures of a generated show
+  gunbu batch songs/*.mid --out shows/        every song's show, on Ray (pip install 'gunbu[batch]')
 """
 
 
@@ -149,6 +150,9 @@ def build_parser() -> argparse.ArgumentParser:
     _add_music_commands(sub, common)
     _add_show_commands(sub, common)
     _add_library_commands(sub, common)
+    from gunbu.batch import add_parser
+
+    add_parser(sub, common, _dancers, _fps)
     return parser
 
 
@@ -376,6 +380,12 @@ def _evaluate(args: argparse.Namespace, progress: Progress) -> None:
         sys.stdout.write(format_table(results, baselines) + "\n")
 
 
+def _batch(args: argparse.Namespace, progress: Progress) -> None:
+    from gunbu.batch import command
+
+    command(args, progress, parse_stage(args.stage))
+
+
 COMMANDS: dict[str, Callable[[argparse.Namespace, Progress], None]] = {
     "analyze": _analyze,
     "generate": _generate,
@@ -385,6 +395,7 @@ COMMANDS: dict[str, Callable[[argparse.Namespace, Progress], None]] = {
     "import-bvh": _import_bvh,
     "retarget": _retarget,
     "evaluate": _evaluate,
+    "batch": _batch,
 }
 
 

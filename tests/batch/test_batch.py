@@ -1,0 +1,118 @@
+"""gunbu batch: song lists, the manifest and its schema, resuming, a bad song, Ctrl-C — on a local Ray."""
+
+from __future__ import annotations
+
+import json
+import os
+import signal
+import subprocess
+import sys
+import time
+from importlib import resources
+from pathlib import Path
+
+import jsonschema
+import pytest
+
+from gunbu import batch
+from gunbu.options import ShowOptions
+
+FAST = ShowOptions(dancers=3, no_audio=True, lights=False)
+SCHEMA = json.loads(resources.files("gunbu").joinpath("schemas/batch.schema.json").read_text())
+
+
+@pytest.fixture(scope="module")
+def songs(tmp_path_factory) -> list[Path]:
+    from gunbu.demo import write_demo_song
+
+    d = tmp_path_factory.mktemp("songs")
+    bad = d / "broken.mid"
+    bad.write_bytes(b"not a MIDI file")
+    return [write_demo_song("paper1", d / "one.mid"), write_demo_song("paper2", d / "two.mid"), bad]
+
+
+def _manifest(folder: Path) -> dict:
+    doc = json.loads((folder / "manifest.json").read_text())
+    jsonschema.validate(doc, SCHEMA)
+    return doc
+
+
+def test_song_lists_and_output_names(tmp_path: Path) -> None:
+    (tmp_path / "list.txt").write_text("# my catalogue\na/song.mid\n\n  b/song.mid \n/abs/x.mid\n")
+    paths = batch.read_song_list(tmp_path / "list.txt")
+    assert paths == [tmp_path / "a/song.mid", tmp_path / "b/song.mid", Path("/abs/x.mid")]
+    assert [s.out for s in batch.plan_songs(paths)] == ["song", "song-2", "x"]
+
+
+def test_the_manifest_is_replaced_whole_and_checked(tmp_path: Path) -> None:
+    doc = {
+        "format": batch.FORMAT,
+        "songs": [{"song": "a.mid", "out": "a", "status": "ok", "seconds": 1.0, "error": None}],
+    }
+    batch.write_manifest(tmp_path, doc)
+    assert _manifest(tmp_path) == doc
+    assert [p.name for p in tmp_path.iterdir()] == ["manifest.json"]  # no temporary file left
+    with pytest.raises(jsonschema.ValidationError):  # a failure must say why
+        jsonschema.validate({**doc, "songs": [{**doc["songs"][0], "status": "failed"}]}, SCHEMA)
+    (tmp_path / "manifest.json").write_text('{"format": "something/2", "songs": []}')
+    with pytest.raises(batch.InputError, match="not a gunbu.batch/1 manifest"):
+        batch.load_manifest(tmp_path)
+
+
+def test_a_batch_on_local_ray_reports_the_bad_song_and_a_rerun_skips_the_made_ones(
+    songs: list[Path], tmp_path: Path, monkeypatch
+) -> None:
+    pytest.importorskip("ray", reason="gunbu[batch] is not installed (make setup installs it)")
+    from gunbu.progress import Progress
+
+    out = tmp_path / "shows"
+    b = batch.run_batch(batch.plan_songs(songs), out, FAST, Progress(quiet=True), workers=2)
+    doc = _manifest(out)
+    by_out = {e["out"]: e for e in doc["songs"]}
+    assert {k: e["status"] for k, e in by_out.items()} == {"one": "ok", "two": "ok", "broken": "failed"}
+    assert "MIDI" in by_out["broken"]["error"] and by_out["one"]["error"] is None
+    assert (out / "one" / "show.json").is_file() and (out / "two" / "show.html").is_file()
+    assert not (out / "broken").exists() and not list(out.glob(".*tmp-*"))
+    assert b.failed == 1 and doc["options"]["dancers"] == 3
+
+    # The same songs and options again: nothing to do, Ray is not even started.
+    monkeypatch.setattr(batch, "start_ray", lambda *a: pytest.fail("Ray started for nothing"))
+    again = batch.run_batch(batch.plan_songs(songs[:2]), out, FAST, Progress(quiet=True))
+    assert again.skipped == 2 and not again.todo
+    # Other options, or a changed song file, make the show again.
+    assert len(batch.Batch(batch.plan_songs(songs[:2]), out, ShowOptions(dancers=4)).todo) == 2
+    assert _manifest(out)["songs"] == doc["songs"]  # reading it changed nothing
+
+
+def test_ctrl_c_stops_the_batch_with_a_consistent_manifest(songs: list[Path], tmp_path: Path) -> None:
+    pytest.importorskip("ray", reason="gunbu[batch] is not installed (make setup installs it)")
+    from gunbu.demo import write_demo_song
+
+    long = write_demo_song("long", tmp_path / "long.mid")
+    out = tmp_path / "shows"
+    cmd = [sys.executable, "-m", "gunbu.cli", "-q", "batch", str(songs[0]), str(long), str(songs[1])]
+    proc = subprocess.Popen(
+        cmd + ["--out", str(out), "--workers", "1", "--no-audio", "--dancers", "3"],
+        stderr=subprocess.PIPE,
+        text=True,
+        env={**os.environ, "PYTHONUNBUFFERED": "1"},
+    )
+    deadline = time.monotonic() + 240
+    while time.monotonic() < deadline and proc.poll() is None:
+        if (out / "manifest.json").exists() and _manifest(out)["songs"]:
+            break
+        time.sleep(0.2)
+    assert proc.poll() is None, proc.stderr.read() if proc.stderr else ""
+    proc.send_signal(signal.SIGINT)
+    _, err = proc.communicate(timeout=120)
+    assert proc.returncode == 130, err
+    assert "interrupted" in err and "Traceback" not in err
+    doc = _manifest(out)
+    assert [e["out"] for e in doc["songs"]] == ["one"]  # the long song was stopped, not recorded
+    assert not list(out.glob(".*tmp-*")) and not (out / "long").exists()
+
+
+def test_without_ray_the_command_says_what_to_install(tmp_path: Path, monkeypatch) -> None:
+    monkeypatch.setitem(sys.modules, "ray", None)
+    with pytest.raises(batch.InputError, match=r"gunbu\[batch\]"):
+        batch.start_ray(None, 1)
