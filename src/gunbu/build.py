@@ -3,7 +3,9 @@
 from __future__ import annotations
 
 import multiprocessing
+import os
 import pickle
+import tempfile
 from pathlib import Path
 
 from gunbu.choreo import Plan
@@ -26,11 +28,13 @@ from gunbu.show import BakedShow, bake, build_document, write_show_json
 from gunbu.stage import Stage
 
 
-def _draw_sheet(plan_bytes: bytes, pdf: str, png: str) -> None:
+def _draw_sheet(plan_file: str, pdf: str, png: str) -> None:
     try:
         from gunbu.export.sheet import write_formation_sheet
 
-        write_formation_sheet(pickle.loads(plan_bytes), Path(pdf), Path(png))
+        plan = pickle.loads(Path(plan_file).read_bytes())
+        Path(plan_file).unlink(missing_ok=True)
+        write_formation_sheet(plan, Path(pdf), Path(png))
     except BaseException:  # the parent draws it again and reports the error in its one line
         raise SystemExit(1) from None
 
@@ -46,18 +50,30 @@ class SheetWriter:
     def __init__(self, plan: Plan, pdf: Path, png: Path) -> None:
         self.plan, self.pdf, self.png = plan, pdf, png
         self.proc: multiprocessing.process.BaseProcess | None = None
+        self.plan_file: Path | None = None
         if not SHEET_IN_SECOND_PROCESS:
             return
         try:
+            # The plan goes through a file: given as an argument, it would be written into the
+            # child's pipe, and this process would wait until the child has started (a second).
+            fd, name = tempfile.mkstemp(prefix="gunbu-plan-", suffix=".pickle")
+            self.plan_file = Path(name)
+            with os.fdopen(fd, "wb") as f:
+                pickle.dump(plan, f, protocol=pickle.HIGHEST_PROTOCOL)
             ctx = multiprocessing.get_context("spawn")
-            self.proc = ctx.Process(
-                target=_draw_sheet, args=(pickle.dumps(plan), str(pdf), str(png)), daemon=True
-            )
+            self.proc = ctx.Process(target=_draw_sheet, args=(name, str(pdf), str(png)), daemon=True)
             self.proc.start()
         except Exception:  # no second process here (e.g. a restricted sandbox): draw in finish()
             self.proc = None
 
     def finish(self) -> None:
+        try:
+            self._finish()
+        finally:
+            if self.plan_file is not None:
+                self.plan_file.unlink(missing_ok=True)
+
+    def _finish(self) -> None:
         if self.proc is not None:
             self.proc.join(timeout=300)
             if self.proc.is_alive():
