@@ -8,7 +8,9 @@ cues a few milliseconds apart: the old state held, then the new one.
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field
+from functools import lru_cache
 
 import numpy as np
 
@@ -60,13 +62,15 @@ def _interp(t: np.ndarray, times: np.ndarray, values: np.ndarray) -> np.ndarray:
     return values[idx] * (1 - w) + values[nxt] * w
 
 
+@lru_cache(maxsize=4096)
 def hex_to_rgb(color: str) -> tuple[int, int, int]:
     c = color.lstrip("#")
     return int(c[0:2], 16), int(c[2:4], 16), int(c[4:6], 16)
 
 
 def rgb_to_hex(rgb: np.ndarray | tuple[float, float, float]) -> str:
-    r, g, b = (int(round(float(np.clip(x, 0, 255)))) for x in rgb)
+    # Python's min/max, not np.clip: this runs for every cue (issue 16), and gives the same numbers.
+    r, g, b = (int(round(min(max(float(x), 0.0), 255.0))) for x in rgb)
     return f"#{r:02x}{g:02x}{b:02x}"
 
 
@@ -84,7 +88,9 @@ def visible_changes(track: LightTrack) -> np.ndarray:
     for c in track.cues:
         if prev is not None:
             d_int = abs(c.intensity - prev.intensity)
-            d_rgb = float(np.linalg.norm(np.subtract(hex_to_rgb(c.color), hex_to_rgb(prev.color))))
+            d_rgb = math.sqrt(
+                sum((a - b) ** 2 for a, b in zip(hex_to_rgb(c.color), hex_to_rgb(prev.color), strict=True))
+            )
             d_aim = max(abs(c.pan_deg - prev.pan_deg), abs(c.tilt_deg - prev.tilt_deg))
             lit = max(c.intensity, prev.intensity) > 0.05
             if d_int >= VISIBLE_INTENSITY or (lit and (d_rgb >= VISIBLE_RGB or d_aim >= VISIBLE_AIM_DEG)):

@@ -47,12 +47,20 @@ class Scene:
         self.rig = [s.placed(float(stage.width_m), float(stage.depth_m)) for s in RIG]
         self.rng = np.random.default_rng(seed + 7919)
         self.moving = [(int(t.start_count), int(t.end_count)) for t in plan.transitions]
+        self._positions: dict[float, np.ndarray] = {}
 
     def t_s(self, count: float) -> float:
         return float(self.music.count_to_s(float(count)))
 
     def dancers(self, count: float) -> np.ndarray:
-        return np.asarray(self.plan.positions(float(count)), dtype=float).reshape(-1, 2)
+        """The dancers' floor positions at ``count`` (read-only; each count is looked up once)."""
+        key = float(count)
+        pos = self._positions.get(key)
+        if pos is None:
+            pos = np.asarray(self.plan.positions(key), dtype=float).reshape(-1, 2)
+            pos.setflags(write=False)
+            self._positions[key] = pos
+        return pos
 
     def dancer_target(self, k: int, count: float) -> np.ndarray:
         x, z = self.dancers(count)[k]
@@ -139,7 +147,7 @@ def _target_fn(
         end_pt = np.array([xs[light_i % len(xs)], 0.0, 0.5 * scene.half_d])
 
         def fan(c: float) -> np.ndarray:
-            p = float(np.clip((c - c0) / max(c1 - c0, 1), 0, 1))
+            p = float(min(max((c - c0) / max(c1 - c0, 1), 0.0), 1.0))
             centre = scene.dancers(c).mean(axis=0)
             return (1 - p) * np.array([centre[0], 0.0, centre[1]]) + p * end_pt
 
@@ -193,9 +201,11 @@ def render_span(span: EffectSpan, scene: Scene, palette: Palette, lib: EffectLib
             times.add(float(scene.music.s_to_count(scene.t_s(c1) - P.follow_end_s)))
         ev_t = np.array([ev[0] for ev in events])
         keys: list[Key] = []
-        for t in sorted(times):
-            j = int(np.searchsorted(ev_t, t + 1e-9, side="right") - 1)
-            j = max(j, 0)
+        ts = sorted(times)
+        t_arr = np.array(ts, dtype=float)
+        js = np.maximum(np.searchsorted(ev_t, t_arr + 1e-9, side="right") - 1, 0).tolist()
+        at_event = np.abs(ev_t[None, :] - t_arr[:, None]).min(axis=1) < 1e-9 if len(ev_t) else t_arr < 0
+        for t, j, is_event in zip(ts, js, at_event.tolist(), strict=True):
             if effect.snap or j + 1 >= len(events):
                 inten, rgb = events[j][1], events[j][2]
             else:  # fading effects: extra aim cues must not change the fade's shape
@@ -207,9 +217,10 @@ def render_span(span: EffectSpan, scene: Scene, palette: Palette, lib: EffectLib
                     _mix(c0_rgb[1], c1_rgb[1], w),
                     _mix(c0_rgb[2], c1_rgb[2], w),
                 )
-            is_event = bool(np.any(np.abs(ev_t - t) < 1e-9))
             keys.append(
-                Key(t, rgb, float(np.clip(inten, 0, 1)), target(t), effect.snap and is_event, effect.name)
+                Key(
+                    t, rgb, float(min(max(inten, 0.0), 1.0)), target(t), effect.snap and is_event, effect.name
+                )
             )
         out[spot.id] = keys
     # Spots the effect leaves out: dark, or a dim wash on the group for follow-spots and group lights.
@@ -330,10 +341,10 @@ def _drop_redundant(cues: list[LightCue]) -> list[LightCue]:
         if span <= 1e-9 or c.effect != a.effect:
             return False
         w = (c.t_s - a.t_s) / span
-        ra, rb, rc = (np.array(hex_to_rgb(x.color), dtype=float) for x in (a, b, c))
-        return bool(
+        ra, rb, rc = hex_to_rgb(a.color), hex_to_rgb(b.color), hex_to_rgb(c.color)
+        return (
             abs(a.intensity + w * (b.intensity - a.intensity) - c.intensity) < 1e-3
-            and np.all(np.abs(ra + w * (rb - ra) - rc) < 1.0)
+            and all(abs(ra[i] + w * (rb[i] - ra[i]) - rc[i]) < 1.0 for i in range(3))
             and abs(a.pan_deg + w * (b.pan_deg - a.pan_deg) - c.pan_deg) < 0.05
             and abs(a.tilt_deg + w * (b.tilt_deg - a.tilt_deg) - c.tilt_deg) < 0.05
         )

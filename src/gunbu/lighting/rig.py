@@ -52,15 +52,16 @@ def aim(pan_deg: float, tilt_deg: float, v: np.ndarray = DOWN) -> np.ndarray:
 
 def pan_tilt_to(spot: Spot, target_m: np.ndarray) -> tuple[float, float]:
     """Pan and tilt (degrees) that point ``spot`` at ``target_m`` [x, y, z] (inverse of eq. 5)."""
-    d = np.asarray(target_m, dtype=float) - spot.position_m
-    norm = float(np.linalg.norm(d))
+    # On Python floats (it runs for every cue): the same operations, in the same order, as numpy's.
+    dx, dy, dz = (float(a) - float(b) for a, b in zip(target_m, spot.position_m, strict=True))
+    norm = math.sqrt(dx * dx + dy * dy + dz * dz)
     if norm < 1e-9:
         return spot.home_pan_deg, 0.0
-    d = d / norm
-    tilt = math.degrees(math.acos(float(np.clip(-d[1], -1.0, 1.0))))
-    if math.hypot(d[0], d[2]) < 1e-9:
+    dx, dy, dz = dx / norm, dy / norm, dz / norm
+    tilt = math.degrees(math.acos(min(max(-dy, -1.0), 1.0)))
+    if math.hypot(dx, dz) < 1e-9:
         return spot.home_pan_deg, 0.0  # straight down: any pan; keep home
-    pan = math.degrees(math.atan2(-d[0], -d[2]))
+    pan = math.degrees(math.atan2(-dx, -dz))
     # (θ, φ) and (θ + 180°, −φ) aim the same way: take the pan nearer home.
     options = [(pan, tilt), (pan + 180.0, -tilt)]
     best = min(options, key=lambda pt: abs(_wrap(pt[0] - spot.home_pan_deg)))
