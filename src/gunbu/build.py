@@ -3,20 +3,22 @@
 from __future__ import annotations
 
 import multiprocessing
+import os
 import pickle
+import tempfile
 import warnings
 from pathlib import Path
 
 from gunbu.choreo import Plan
 from gunbu.choreo import plan as make_plan
 from gunbu.export import (
+    MidiRender,
     recording_for_viewer,
-    render_audio,
     write_dancer_bvh,
-    write_formation_sheet,
     write_glb,
     write_viewer,
 )
+from gunbu.export.audio import start_render
 from gunbu.fonts import missing_font_note
 from gunbu.formats import is_audio
 from gunbu.lighting import LightTrack, design_lights, export_cues
@@ -28,12 +30,20 @@ from gunbu.show import BakedShow, bake, build_document, write_show_json
 from gunbu.stage import Stage
 
 
-def _draw_sheet(plan_bytes: bytes, pdf: str, png: str) -> None:
+def _draw_sheet(plan_file: str, pdf: str, png: str) -> None:
     warnings.simplefilter("ignore")  # a spawned process: the command line's filter is not inherited
     try:
-        write_formation_sheet(pickle.loads(plan_bytes), Path(pdf), Path(png))
+        from gunbu.export.sheet import write_formation_sheet
+
+        plan = pickle.loads(Path(plan_file).read_bytes())
+        Path(plan_file).unlink(missing_ok=True)
+        write_formation_sheet(plan, Path(pdf), Path(png))
     except BaseException:  # the parent draws it again and reports the error in its one line
         raise SystemExit(1) from None
+
+
+# False where the process lives on (a batch worker): the sheet is drawn in it, matplotlib loaded once.
+SHEET_IN_SECOND_PROCESS = True
 
 
 class SheetWriter:
@@ -43,27 +53,62 @@ class SheetWriter:
     def __init__(self, plan: Plan, pdf: Path, png: Path) -> None:
         self.plan, self.pdf, self.png = plan, pdf, png
         self.proc: multiprocessing.process.BaseProcess | None = None
+        self.plan_file: Path | None = None
+        if not SHEET_IN_SECOND_PROCESS:
+            return
         try:
+            # The plan goes through a file: given as an argument, it would be written into the
+            # child's pipe, and this process would wait until the child has started (a second).
+            fd, name = tempfile.mkstemp(prefix="gunbu-plan-", suffix=".pickle")
+            self.plan_file = Path(name)
+            with os.fdopen(fd, "wb") as f:
+                pickle.dump(plan, f, protocol=pickle.HIGHEST_PROTOCOL)
             ctx = multiprocessing.get_context("spawn")
-            self.proc = ctx.Process(
-                target=_draw_sheet, args=(pickle.dumps(plan), str(pdf), str(png)), daemon=True
-            )
+            self.proc = ctx.Process(target=_draw_sheet, args=(name, str(pdf), str(png)), daemon=True)
             self.proc.start()
         except Exception:  # no second process here (e.g. a restricted sandbox): draw in finish()
             self.proc = None
 
     def finish(self) -> None:
+        try:
+            self._finish()
+        finally:
+            if self.plan_file is not None:
+                self.plan_file.unlink(missing_ok=True)
+
+    def _finish(self) -> None:
         if self.proc is not None:
             self.proc.join(timeout=300)
             if self.proc.is_alive():
                 self.proc.kill()
             if self.proc.exitcode == 0 and self.pdf.exists() and self.png.exists():
                 return
+        # matplotlib takes a second to import: only here when the second process could not draw it
+        from gunbu.export.sheet import write_formation_sheet
+
         write_formation_sheet(self.plan, self.pdf, self.png)
 
 
-def build_show(song: Path, folder: Path, opts: ShowOptions, progress: Progress) -> list[str]:
-    """Run every stage and write the output files into ``folder``; return the summary lines."""
+def build_show(
+    song: Path, folder: Path, opts: ShowOptions, progress: Progress, audio: MidiRender | None = None
+) -> list[str]:
+    """Run every stage and write the output files into ``folder``; return the summary lines.
+
+    ``audio``: the song's render already started (:func:`gunbu.export.audio.start_render`), else it
+    starts here; it is stopped when a stage fails.
+    """
+    audio = audio or start_render(song, folder, opts)
+    try:
+        return _build(song, folder, opts, progress, audio)
+    except BaseException:
+        if audio is not None:
+            audio.cancel()
+        raise
+
+
+def _build(
+    song: Path, folder: Path, opts: ShowOptions, progress: Progress, audio: MidiRender | None
+) -> list[str]:
     progress.start(8)
     music = analyze_with_midi(song, opts.midi) if is_audio(song) and opts.midi is not None else analyze(song)
     progress.step(
@@ -107,7 +152,7 @@ def build_show(song: Path, folder: Path, opts: ShowOptions, progress: Progress) 
     progress.step(f"lighting: {sum(len(t.cues) for t in lights)} cues on {len(lights)} spots")
 
     files: dict[str, str] = {}
-    audio_path = _audio(song, folder, opts, progress)
+    audio_path = audio.result(progress) if audio is not None else _audio(song, folder, opts)
     if audio_path is not None:
         files["audio"] = audio_path.name
     progress.step("audio: " + (audio_path.name if audio_path else "none (the viewer plays silently)"))
@@ -134,15 +179,15 @@ def build_show(song: Path, folder: Path, opts: ShowOptions, progress: Progress) 
     ]
 
 
-def _audio(song: Path, folder: Path, opts: ShowOptions, progress: Progress) -> Path | None:
-    """The viewer's sound: the --audio recording, the song's own recording, or the MIDI rendered."""
+def _audio(song: Path, folder: Path, opts: ShowOptions) -> Path | None:
+    """The viewer's sound when it is not rendered: the --audio recording or the song's own recording."""
     if opts.no_audio:
         return None
     if opts.audio is not None:
         return recording_for_viewer(check_song_path(opts.audio), folder)
     if is_audio(song):
         return recording_for_viewer(song, folder)
-    return render_audio(song, folder, progress=progress) if opts.render_audio else None
+    return None
 
 
 def _write_scene(

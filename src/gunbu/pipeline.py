@@ -24,11 +24,20 @@ def generate(song: Path, out_dir: Path | None, opts: ShowOptions, progress: Prog
     out_dir = Path(out_dir) if out_dir is not None else Path("out") / song.stem
     dest = check_destination(out_dir, opts.force, opts.replace, _inputs(song, opts))
     check_options(opts)
-    # The stages take over a second to import: bad input and options have been refused before it.
-    from gunbu.build import build_show
-
     with show_folder(dest) as tmp:
-        summary = build_show(song, tmp, opts, progress)
+        # A MIDI song's sound renders on another thread from here on (issue 16).
+        from gunbu.export.audio import start_render
+
+        audio = start_render(song, tmp, opts)
+        try:
+            # The stages take a while to import: bad input and options have been refused before it.
+            from gunbu.build import build_show
+
+            summary = build_show(song, tmp, opts, progress, audio)
+        except BaseException:
+            if audio is not None:
+                audio.cancel()
+            raise
     for line in summary:
         progress.info(line)
     progress.result(f"show: {(out_dir / 'show.html').resolve()}")

@@ -18,8 +18,8 @@ import numpy as np
 from scipy.ndimage import gaussian_filter1d, median_filter
 
 from gunbu.errors import InputError
-from gunbu.music.audio_events import audio_accents, audio_repetitions
 from gunbu.limits import MAX_SONG_S, check_samples, native_stderr_silenced, recording_seconds, too_long
+from gunbu.music.audio_events import audio_accents, audio_repetitions
 from gunbu.music.bounds import eight_starts, sections_from_bounds
 from gunbu.music.features import pool
 from gunbu.music.model import Accent, Eight, MusicAnalysis, Section
