@@ -1,0 +1,106 @@
+"""A standard-proportion MMD model, posed from a VMD read by pypmxvmd (not by Gunbu's writer).
+
+The model has the standard bones of an MMD character with Gunbu's dancer's proportions and the
+standard A-pose arms, in MMD's units and axes (left-handed, 1 unit = 8 cm, facing −z). Its forward
+kinematics is written here from MMD's rules (a key's position is an offset from the bone's rest
+place in its parent's frame, its rotation turns the bone about its parent's axes), independently of
+``gunbu.export.vmd``: the round-trip tests compare its joints with the BVH's.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+from scipy.spatial.transform import Rotation, Slerp
+
+from gunbu.motion import SKELETON
+
+UNIT_M = 0.08
+A_POSE_DEG = 35.0
+
+# bone: (parent, the Gunbu joint its rest place is, or a (joint, A-pose arm length) for the arms)
+PARENTS = {
+    "センター": None,
+    "グルーブ": "センター",
+    "下半身": "グルーブ",
+    "上半身": "グルーブ",
+    "上半身2": "上半身",
+    "首": "上半身2",
+    "頭": "首",
+    "左足ＩＫ": None,
+    "右足ＩＫ": None,
+}
+# 上半身 turns about the waist, as 下半身 does (the standard models' layout)
+JOINT_OF = {"センター": "hips", "グルーブ": "hips", "下半身": "hips", "上半身": "hips"}
+JOINT_OF.update({"上半身2": "upperChest", "首": "neck", "頭": "head"})
+for side, s in (("left", "左"), ("right", "右")):
+    PARENTS.update({f"{s}肩": "上半身2", f"{s}腕": f"{s}肩", f"{s}ひじ": f"{s}腕", f"{s}手首": f"{s}ひじ"})
+    PARENTS.update({f"{s}足": "下半身", f"{s}ひざ": f"{s}足", f"{s}足首": f"{s}ひざ"})
+    JOINT_OF.update({f"{s}肩": f"{side}Shoulder", f"{s}腕": f"{side}UpperArm", f"{s}足": f"{side}UpperLeg"})
+    JOINT_OF.update({f"{s}ひざ": f"{side}LowerLeg", f"{s}足首": f"{side}Foot", f"{s}足ＩＫ": f"{side}Foot"})
+
+
+def rest_positions() -> dict[str, np.ndarray]:
+    """Every bone's rest place in MMD units and axes: Gunbu's T-pose joints, the arms sloped down."""
+    hips = SKELETON.standing_hips_height_m
+    rest = SKELETON.fk(np.array([[0.0, hips, 0.0]]), SKELETON.identity_rotations(1))[0]
+    out = {b: rest[SKELETON.index(j)] for b, j in JOINT_OF.items()}
+    for side, s in (("left", "左"), ("right", "右")):
+        down = Rotation.from_euler("z", (-1 if side == "left" else 1) * A_POSE_DEG, degrees=True)
+        elbow = SKELETON.offsets_m[SKELETON.index(f"{side}LowerArm")]
+        wrist = SKELETON.offsets_m[SKELETON.index(f"{side}Hand")]
+        out[f"{s}ひじ"] = out[f"{s}腕"] + down.apply(elbow)
+        out[f"{s}手首"] = out[f"{s}ひじ"] + down.apply(wrist)
+    return {b: p * np.array([1.0, 1.0, -1.0]) / UNIT_M for b, p in out.items()}
+
+
+def read_keys(path: Path) -> dict[str, tuple[np.ndarray, np.ndarray, Rotation]]:
+    """Each bone's keys from pypmxvmd: frames, positions and rotations (its Euler angles, degrees,
+    are roll x, pitch y, yaw z composed as z · y · x)."""
+    import pypmxvmd
+
+    motion = pypmxvmd.load_vmd(str(path))
+    by_bone: dict[str, list] = {}
+    for f in motion.bone_frames:
+        by_bone.setdefault(f.bone_name, []).append(f)
+    out = {}
+    for name, frames in by_bone.items():
+        frames.sort(key=lambda f: f.frame_number)
+        t = np.array([f.frame_number for f in frames], dtype=float)
+        pos = np.array([f.position for f in frames], dtype=float)
+        rot = Rotation.from_euler("ZYX", [f.rotation[::-1] for f in frames], degrees=True)
+        out[name] = (t, pos, rot)
+    return out
+
+
+def sample(keys: tuple[np.ndarray, np.ndarray, Rotation], n_frames: int) -> tuple[np.ndarray, Rotation]:
+    """A bone's pose at every frame: positions lerped, rotations slerped between keys (held outside)."""
+    t, pos, rot = keys
+    frames = np.arange(n_frames, dtype=float)
+    p = np.column_stack([np.interp(frames, t, pos[:, i]) for i in range(3)])
+    if len(t) == 1:
+        return p, Rotation.from_quat(np.tile(rot.as_quat(), (n_frames, 1)))
+    return p, Slerp(t, rot)(np.clip(frames, t[0], t[-1]))
+
+
+def pose(path: Path, n_frames: int) -> dict[str, np.ndarray]:
+    """World positions (F, 3) of every bone of the model, in metres and Gunbu's axes (z mirrored back)."""
+    keys = read_keys(path)
+    rest = rest_positions()
+    world_pos: dict[str, np.ndarray] = {}
+    world_rot: dict[str, Rotation] = {}
+    for bone, parent in PARENTS.items():  # parents come first
+        offset, turn = (
+            sample(keys[bone], n_frames)
+            if bone in keys
+            else (np.zeros((n_frames, 3)), Rotation.identity(n_frames))
+        )
+        if parent is None:
+            world_pos[bone] = rest[bone] + offset
+            world_rot[bone] = turn
+            continue
+        local = rest[bone] - rest[parent] + offset
+        world_pos[bone] = world_pos[parent] + world_rot[parent].apply(local)
+        world_rot[bone] = world_rot[parent] * turn
+    return {b: p * np.array([1.0, 1.0, -1.0]) * UNIT_M for b, p in world_pos.items()}
