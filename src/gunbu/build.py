@@ -16,6 +16,7 @@ from gunbu.export import (
     write_glb,
     write_viewer,
 )
+from gunbu.export.vmd import write_camera_vmd, write_dancer_vmd, write_mmd_readme
 from gunbu.formats import is_audio
 from gunbu.lighting import LightTrack, design_lights, export_cues
 from gunbu.motion import Library
@@ -107,7 +108,7 @@ def build_show(song: Path, folder: Path, opts: ShowOptions, progress: Progress) 
     progress.step("audio: " + (audio_path.name if audio_path else "none (the viewer plays silently)"))
 
     _write_scene(plan, baked, lights, folder, files)
-    progress.step("wrote scene.glb and dancers/*.bvh")
+    progress.step("wrote scene.glb, dancers/*.bvh, dancers/*.vmd and camera.vmd")
 
     sheet.finish()
     files["formations"] = "formations.pdf"
@@ -147,4 +148,7 @@ def _write_scene(
     (folder / "dancers").mkdir()
     for k in range(plan.n_dancers):
         write_dancer_bvh(baked, k, folder / "dancers" / f"{k + 1:02d}.bvh")
+        write_dancer_vmd(baked, k, folder / "dancers" / f"{k + 1:02d}.vmd")
+    write_mmd_readme(folder / "dancers")
     files["dancers"] = "dancers/"
+    files["camera"] = write_camera_vmd(baked, folder / "camera.vmd").name

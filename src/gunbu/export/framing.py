@@ -89,7 +89,10 @@ def following_framing(
 
 
 def section_framing(
-    root_pos: np.ndarray, fps: float, sections_s: list[tuple[float, float]], params: FramingParams | None = None
+    root_pos: np.ndarray,
+    fps: float,
+    sections_s: list[tuple[float, float]],
+    params: FramingParams | None = None,
 ) -> Framing:
     """One framing per section (``(start_s, end_s)`` each) that holds the group all through it."""
     n_frames = np.asarray(root_pos).shape[1]

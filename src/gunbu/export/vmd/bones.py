@@ -139,7 +139,9 @@ def gunbu_bone_rotations(
     hips_rest_y = SKELETON.standing_hips_height_m
     moves = {
         "センター": np.column_stack([root_pos[:, 0], np.zeros(len(root_pos)), root_pos[:, 2]]),
-        "グルーブ": np.column_stack([np.zeros((len(root_pos), 1)), root_pos[:, 1:2] - hips_rest_y, np.zeros((len(root_pos), 1))]),
+        "グルーブ": np.column_stack(
+            [np.zeros((len(root_pos), 1)), root_pos[:, 1:2] - hips_rest_y, np.zeros((len(root_pos), 1))]
+        ),
     }
     rest = SKELETON.fk(np.array([[0.0, hips_rest_y, 0.0]]), SKELETON.identity_rotations(1))[0]
     for side, s in (("left", "左"), ("right", "右")):

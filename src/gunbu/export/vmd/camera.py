@@ -12,7 +12,7 @@ from __future__ import annotations
 import numpy as np
 from scipy.spatial.transform import Rotation
 
-from gunbu.export.framing import framing_params, following_framing
+from gunbu.export.framing import following_framing, framing_params
 from gunbu.export.vmd.keys import reduce_keys
 from gunbu.export.vmd.params import MmdParams
 from gunbu.export.vmd.writer import CameraKeys
