@@ -33,7 +33,7 @@ def test_cue_list_parses_back_to_the_cues(tmp_path, tracks) -> None:  # noqa: AN
         spot = int(r["spot"])
         cue = by_spot[spot].cues[seen.get(spot, 0)]
         seen[spot] = seen.get(spot, 0) + 1
-        assert int(r["address"]) == 1 + 8 * (spot - 1) and int(r["universe"]) == 1
+        assert int(r["address"]) == 1 + 11 * (spot - 1) and int(r["universe"]) == 1
         for ch in ("pan_coarse", "pan_fine", "tilt_coarse", "tilt_fine", "dimmer", "red", "green", "blue"):
             assert 0 <= int(r[ch]) <= 255
         pan = from_16bit(int(r["pan_coarse"]) * 256 + int(r["pan_fine"]), PAN_RANGE_DEG)
