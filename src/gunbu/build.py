@@ -19,6 +19,7 @@ from gunbu.export import (
 from gunbu.export.vmd import write_camera_vmd, write_dancer_vmd, write_mmd_readme
 from gunbu.formats import is_audio
 from gunbu.lighting import LightTrack, design_lights, export_cues
+from gunbu.lighting.qxw import export_qxw
 from gunbu.motion import Library
 from gunbu.music import analyze, analyze_with_midi
 from gunbu.options import ShowOptions, check_song_path
@@ -114,7 +115,8 @@ def build_show(song: Path, folder: Path, opts: ShowOptions, progress: Progress) 
     files["formations"] = "formations.pdf"
     if lights:
         files["lights"] = export_cues(lights, folder).name
-    progress.step("wrote formations.pdf and the lighting cue list")
+        files["lights_qlc"] = export_qxw(lights, folder, plan.music.duration_s).name
+    progress.step("wrote formations.pdf, the lighting cue list and the QLC+ workspace")
 
     doc = build_document(plan, baked, lights, files, audio_offset_s=opts.audio_offset_s)
     write_show_json(doc, folder / "show.json")

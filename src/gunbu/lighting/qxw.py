@@ -29,6 +29,9 @@ from gunbu.lighting.export import address_of, dmx_values
 from gunbu.tables import from_table, packaged_toml
 
 FILENAME = "lights.qxw"
+# QLC+ runs its functions on a 50 Hz clock: a step shorter than a tick still takes one, and the
+# time it overran is not carried into the next step, so every step is made a tick long at least.
+TICK_MS = 20
 SHOW_NAME = "Gunbu show"
 
 
@@ -55,22 +58,34 @@ class Step:
     values: tuple[int, ...]
 
 
+def _spaced(cues: list[tuple[int, tuple[int, ...]]]) -> list[tuple[int, tuple[int, ...]]]:
+    """Cues (ms, values), sorted, with every step at least one QLC+ tick long: the hold before a
+    snap comes a tick early, or, with no room for that, the later cue wins."""
+    kept: list[tuple[int, tuple[int, ...]]] = []
+    for t, values in cues:
+        if kept and t - kept[-1][0] < TICK_MS:
+            if len(kept) >= 2 and t - TICK_MS >= kept[-2][0] + TICK_MS:
+                kept[-1] = (t - TICK_MS, kept[-1][1])
+            else:
+                kept.pop()
+        kept.append((t, values))
+    return kept
+
+
 def track_steps(track: LightTrack, duration_s: float, channels: int) -> list[Step]:
     """The steps that reproduce ``track``'s cues from 0 s to ``duration_s`` (see the module docstring)."""
-    by_ms: dict[int, tuple[int, ...]] = {}
-    for cue in sorted(track.cues, key=lambda c: c.t_s):
-        values = dmx_values(cue)
-        by_ms[int(round(cue.t_s * 1000))] = values + (0,) * (channels - len(values))
-    times = sorted(by_ms)
-    end_ms = max(int(round(duration_s * 1000)), times[-1]) if times else 0
+    ordered = sorted(track.cues, key=lambda c: c.t_s)
+    cues = _spaced([(int(round(c.t_s * 1000)), dmx_values(c)) for c in ordered])
+    if not cues:
+        return []
+    end_ms = max(int(round(duration_s * 1000)), cues[-1][0])
     steps = []
-    for i, t in enumerate(times):
-        fade = 0 if i == 0 else t - times[i - 1]
-        hold = times[0] if i == 0 else 0
-        steps.append(Step(fade_in_ms=fade, hold_ms=hold, values=by_ms[t]))
-    if steps:  # the last cue holds to the end of the song (the first may be the last)
-        last = steps[-1]
-        steps[-1] = Step(last.fade_in_ms, last.hold_ms + end_ms - times[-1], last.values)
+    for i, (t, values) in enumerate(cues):
+        fade = 0 if i == 0 else t - cues[i - 1][0]
+        hold = t if i == 0 else 0
+        steps.append(Step(fade_in_ms=fade, hold_ms=hold, values=values + (0,) * (channels - len(values))))
+    last = steps[-1]  # the last cue holds to the end of the song (the first may be the last)
+    steps[-1] = Step(last.fade_in_ms, last.hold_ms + end_ms - cues[-1][0], last.values)
     return steps
 
 
@@ -98,7 +113,9 @@ def _fixture(engine: ET.Element, fx: QlcFixture, spot: int) -> None:
 
 def _sequence(engine: ET.Element, spot: int, scene_id: int, seq_id: int, steps: list[Step]) -> None:
     fixture = spot - 1
-    scene = _sub(engine, "Function", ID=str(scene_id), Type="Scene", Name=f"Spot {spot} channels", Hidden="True")
+    scene = _sub(
+        engine, "Function", ID=str(scene_id), Type="Scene", Name=f"Spot {spot} channels", Hidden="True"
+    )
     _sub(scene, "Speed", FadeIn="0", FadeOut="0", Duration="0")
     n = len(steps[0].values) if steps else qlc_fixture().channels
     _sub(scene, "FixtureVal", ",".join(f"{ch},0" for ch in range(n)), ID=str(fixture))
@@ -125,7 +142,9 @@ def _sequence(engine: ET.Element, spot: int, scene_id: int, seq_id: int, steps: 
 def workspace(tracks: list[LightTrack], duration_s: float) -> ET.Element:
     """The QLC+ workspace of ``tracks`` as an XML element tree."""
     fx = qlc_fixture()
-    root = ET.Element("Workspace", {"xmlns": "http://www.qlcplus.org/Workspace", "CurrentWindow": "ShowManager"})
+    root = ET.Element(
+        "Workspace", {"xmlns": "http://www.qlcplus.org/Workspace", "CurrentWindow": "ShowManager"}
+    )
     creator = _sub(root, "Creator")
     _sub(creator, "Name", "Q Light Controller Plus")
     _sub(creator, "Version", fx.qlc_version)
@@ -157,5 +176,7 @@ def export_qxw(tracks: list[LightTrack], out_dir: str | Path, duration_s: float)
     tree = workspace(tracks, duration_s)
     ET.indent(tree, space=" ")
     body = ET.tostring(tree, encoding="unicode")
-    path.write_text('<?xml version="1.0" encoding="UTF-8"?>\n<!DOCTYPE Workspace>\n' + body + "\n", encoding="utf-8")
+    path.write_text(
+        '<?xml version="1.0" encoding="UTF-8"?>\n<!DOCTYPE Workspace>\n' + body + "\n", encoding="utf-8"
+    )
     return path
