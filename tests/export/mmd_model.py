@@ -55,9 +55,26 @@ def rest_positions() -> dict[str, np.ndarray]:
     return {b: p * np.array([1.0, 1.0, -1.0]) / UNIT_M for b, p in out.items()}
 
 
-def read_keys(path: Path) -> dict[str, tuple[np.ndarray, np.ndarray, Rotation]]:
-    """Each bone's keys from pypmxvmd: frames, positions and rotations (its Euler angles, degrees,
-    are roll x, pitch y, yaw z composed as z · y · x)."""
+def bezier(curve: np.ndarray, u: np.ndarray) -> np.ndarray:
+    """MMD's interpolation curve (x1, y1, x2, y2 on 0..127) at time fractions ``u``: solve
+    x(s) = u by bisection, return y(s)."""
+    x1, y1, x2, y2 = (np.asarray(curve, dtype=float) / 127.0).T
+
+    def along(p1: np.ndarray, p2: np.ndarray, s: np.ndarray) -> np.ndarray:
+        return 3 * (1 - s) ** 2 * s * p1 + 3 * (1 - s) * s**2 * p2 + s**3
+
+    lo, hi = np.zeros_like(u), np.ones_like(u)
+    for _ in range(40):
+        mid = (lo + hi) / 2
+        below = along(x1, x2, mid) < u
+        lo, hi = np.where(below, mid, lo), np.where(below, hi, mid)
+    return along(y1, y2, (lo + hi) / 2)
+
+
+def read_keys(path: Path) -> dict[str, tuple[np.ndarray, np.ndarray, Rotation, np.ndarray]]:
+    """Each bone's keys from pypmxvmd: frames, positions, rotations (its Euler angles, degrees,
+    are roll x, pitch y, yaw z composed as z · y · x) and the interpolation curves into each key
+    (K, 4 channels X Y Z R, 4 control values x1 y1 x2 y2)."""
     import pypmxvmd
 
     motion = pypmxvmd.load_vmd(str(path))
@@ -70,18 +87,29 @@ def read_keys(path: Path) -> dict[str, tuple[np.ndarray, np.ndarray, Rotation]]:
         t = np.array([f.frame_number for f in frames], dtype=float)
         pos = np.array([f.position for f in frames], dtype=float)
         rot = Rotation.from_euler("ZYX", [f.rotation[::-1] for f in frames], degrees=True)
-        out[name] = (t, pos, rot)
+        curves = np.array([f.interpolation for f in frames], dtype=float).reshape(-1, 4, 4)
+        out[name] = (t, pos, rot, curves)
     return out
 
 
-def sample(keys: tuple[np.ndarray, np.ndarray, Rotation], n_frames: int) -> tuple[np.ndarray, Rotation]:
-    """A bone's pose at every frame: positions lerped, rotations slerped between keys (held outside)."""
-    t, pos, rot = keys
-    frames = np.arange(n_frames, dtype=float)
-    p = np.column_stack([np.interp(frames, t, pos[:, i]) for i in range(3)])
+def sample(
+    keys: tuple[np.ndarray, np.ndarray, Rotation, np.ndarray], n_frames: int
+) -> tuple[np.ndarray, Rotation]:
+    """A bone's pose at every frame: between two keys, each position coordinate lerped and the
+    rotation slerped at the fraction the later key's curve gives (held outside the keys)."""
+    t, pos, rot, curves = keys
+    frames = np.clip(np.arange(n_frames, dtype=float), t[0], t[-1])
     if len(t) == 1:
-        return p, Rotation.from_quat(np.tile(rot.as_quat(), (n_frames, 1)))
-    return p, Slerp(t, rot)(np.clip(frames, t[0], t[-1]))
+        return np.tile(pos[0], (n_frames, 1)), Rotation.from_quat(np.tile(rot.as_quat(), (n_frames, 1)))
+    seg = np.clip(np.searchsorted(t, frames, side="right") - 1, 0, len(t) - 2)
+    u = (frames - t[seg]) / (t[seg + 1] - t[seg])
+    p = np.empty((n_frames, 3))
+    for i in range(3):
+        w = bezier(curves[seg + 1, i], u)
+        p[:, i] = pos[seg, i] * (1 - w) + pos[seg + 1, i] * w
+    w = bezier(curves[seg + 1, 3], u)
+    q = Slerp(t, rot)(t[seg] + w * (t[seg + 1] - t[seg]))
+    return p, q
 
 
 def pose(path: Path, n_frames: int) -> dict[str, np.ndarray]:

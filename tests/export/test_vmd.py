@@ -13,7 +13,7 @@ from scipy.spatial.transform import Rotation
 from gunbu.errors import InputError
 from gunbu.export import write_dancer_bvh
 from gunbu.export.vmd import MMD_BONES, write_camera_vmd, write_dancer_vmd, write_mmd_readme
-from gunbu.export.vmd.keys import interpolation_error, reduce_keys
+from gunbu.export.vmd.keys import CURVES, interpolation_error, reduce_keys
 from gunbu.export.vmd.writer import sjis
 from gunbu.motion import SKELETON, Library
 from gunbu.motion.bvh import local_rotations, read_bvh
@@ -108,11 +108,15 @@ def test_key_reduction_keeps_every_frame_within_the_tolerance() -> None:
     t = np.linspace(0, 4 * np.pi, 300)
     pos = np.column_stack([np.sin(t), 0.3 * t, np.cos(2 * t)])
     rot = Rotation.from_rotvec(np.column_stack([0.8 * np.sin(t), 0.2 * t, np.zeros_like(t)])).as_quat()
-    keys = reduce_keys(pos, rot, 0.01, np.radians(0.5))
-    assert keys[0] == 0 and keys[-1] == len(t) - 1
-    assert len(keys) < len(t) / 2
-    assert interpolation_error(pos, rot, keys, 0.01, np.radians(0.5)).max() <= 1.0
-    fewer = reduce_keys(pos, rot, 0.05, np.radians(2.0))
+    keys, curves = reduce_keys(pos, rot, 0.01, np.radians(0.5))
+    assert keys[0] == 0 and keys[-1] == len(t) - 1 and len(curves) == len(keys)
+    assert len(keys) < len(t) / 3
+    err, chosen = interpolation_error(pos, rot, keys, (0.01, np.radians(0.5)))
+    assert err.max() <= 1.0 and list(chosen) == list(curves)
+    assert set(curves) - {0}  # some segments ease in or out
+    linear, _ = reduce_keys(pos, rot, 0.01, np.radians(0.5), curves=CURVES[:1])
+    assert len(keys) < len(linear)
+    fewer, _ = reduce_keys(pos, rot, 0.05, np.radians(2.0))
     assert len(fewer) < len(keys)
 
 

@@ -14,7 +14,7 @@ import numpy as np
 from gunbu.errors import InputError
 from gunbu.export.vmd.bones import MMD_BONES, MOVING_BONES, dancer_tracks, levers_m
 from gunbu.export.vmd.camera import camera_keys
-from gunbu.export.vmd.keys import reduce_keys
+from gunbu.export.vmd.keys import CURVES, reduce_keys
 from gunbu.export.vmd.params import mmd_params
 from gunbu.export.vmd.writer import BONE_KEY, bone_records, write_vmd
 from gunbu.show import BakedShow
@@ -34,12 +34,16 @@ def dancer_records(baked: BakedShow, dancer: int) -> np.ndarray:
     )
     levers = levers_m()
     pos_tol = p.keys.position_tolerance_m / p.unit_m
+    family = CURVES if p.keys.eased_curves else CURVES[:1]
     records = []
     for bone in MMD_BONES:
         tr = tracks[bone]
         angle_tol = p.keys.lever_tolerance_m / levers[bone]
-        keys = reduce_keys(tr.position, tr.rotation, pos_tol if bone in MOVING_BONES else np.inf, angle_tol)
-        records.append(bone_records(bone, keys, tr.position[keys], tr.rotation[keys]))
+        keys, chosen = reduce_keys(
+            tr.position, tr.rotation, pos_tol if bone in MOVING_BONES else np.inf, angle_tol, family
+        )
+        control = np.array(family)[chosen]
+        records.append(bone_records(bone, keys, tr.position[keys], tr.rotation[keys], control))
     return np.concatenate(records) if records else np.zeros(0, BONE_KEY)
 
 

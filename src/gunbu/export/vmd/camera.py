@@ -13,7 +13,7 @@ import numpy as np
 from scipy.spatial.transform import Rotation
 
 from gunbu.export.framing import following_framing, framing_params
-from gunbu.export.vmd.keys import reduce_keys
+from gunbu.export.vmd.keys import CURVES, reduce_keys
 from gunbu.export.vmd.params import MmdParams
 from gunbu.export.vmd.writer import CameraKeys
 
@@ -32,7 +32,10 @@ def camera_keys(root_pos: np.ndarray, fps: float, params: MmdParams) -> CameraKe
     # keep the samples that linear interpolation needs (target and distance in one vector)
     moving = np.column_stack([target, dist])
     quats = Rotation.from_euler("x", -pitch[:, None]).as_quat()
-    keys = reduce_keys(moving, quats, params.camera.tolerance_m / params.unit_m, np.radians(0.2))
+    # camera keys are written with the linear curve
+    keys, _ = reduce_keys(
+        moving, quats, params.camera.tolerance_m / params.unit_m, np.radians(0.2), curves=CURVES[:1]
+    )
     frames = np.round(times[keys] * params.fps).astype(np.uint32)
     return CameraKeys(
         frames=frames,

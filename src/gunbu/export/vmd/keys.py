@@ -1,24 +1,45 @@
-"""Key reduction: the frames of a bone track that linear interpolation cannot do without.
+"""Key reduction: the frames of a bone track that MMD's interpolation cannot do without.
 
-MMD reads a bone between two keys by interpolating each position coordinate and slerping the
-rotation along the key's Bézier curves; Gunbu writes the linear curve, so a frame can be dropped when
-the lerp/slerp between the kept keys around it reproduces it within a tolerance. The keys are chosen
-the way Ramer–Douglas–Peucker simplifies a polyline: start from the first and last frame and, pass by
-pass, add the worst-reproduced frame of every segment that errs by more than the tolerance. A pass
-works on the whole track at once (numpy over all frames), so a four-minute track takes ~20 passes.
+MMD reads a bone between two keys by lerping the position and slerping the rotation at a fraction
+of the way that a Bézier curve of the later key gives for the fraction of the time elapsed (the
+curve eases in and out along the same straight path). A frame can be dropped when that reproduces
+it within a tolerance with one of a few curves (:data:`CURVES`: linear, and easing in, out or both;
+dance moves slow down at their extremes, where an eased segment spans a whole swing). The keys are
+chosen the way Ramer–Douglas–Peucker simplifies a polyline: start from the first and last frame and,
+pass by pass, give each segment its best curve and add the worst-reproduced frame of every segment
+that still errs by more than the tolerance. A pass works on the whole track at once (numpy over all
+frames), so a four-minute track takes ~20 passes.
 """
 
 from __future__ import annotations
 
 import numpy as np
 
+Curve = tuple[int, int, int, int]
+
+# Bézier control points (x1, y1, x2, y2) on MMD's 0..127 grid; the first is the linear curve.
+CURVES: tuple[Curve, ...] = (
+    (20, 20, 107, 107),  # linear
+    (42, 0, 85, 127),  # ease in and out
+    (42, 0, 107, 107),  # ease in
+    (20, 20, 85, 127),  # ease out
+)
+
+
+def curve_fraction(curve: tuple[int, int, int, int], u: np.ndarray) -> np.ndarray:
+    """The fraction of the way at time fractions ``u`` along a Bézier curve from (0, 0) to (1, 1)."""
+    x1, y1, x2, y2 = (c / 127.0 for c in curve)
+    s = np.linspace(0.0, 1.0, 513)
+    a, b, c = 3 * (1 - s) ** 2 * s, 3 * (1 - s) * s**2, s**3
+    # x(s) is increasing for control points inside the unit square: invert it by table
+    return np.interp(u, a * x1 + b * x2 + c, a * y1 + b * y2 + c)
+
 
 def slerp_quaternions(q0: np.ndarray, q1: np.ndarray, u: np.ndarray) -> np.ndarray:
     """Rows of unit quaternions (N, 4) slerped at fractions ``u`` (N,), the shorter way round."""
     dot = np.einsum("ij,ij->i", q0, q1)
     q1 = np.where(dot[:, None] < 0, -q1, q1)
-    dot = np.abs(dot)
-    theta = np.arccos(np.clip(dot, -1.0, 1.0))
+    theta = np.arccos(np.clip(np.abs(dot), -1.0, 1.0))
     sin = np.sin(theta)
     near = sin < 1e-9  # (almost) the same rotation: the weights tend to 1 − u and u
     safe = np.where(near, 1.0, sin)
@@ -28,41 +49,75 @@ def slerp_quaternions(q0: np.ndarray, q1: np.ndarray, u: np.ndarray) -> np.ndarr
     return out / np.linalg.norm(out, axis=1, keepdims=True)
 
 
-def interpolation_error(
-    position: np.ndarray, rotation: np.ndarray, keys: np.ndarray, position_tol: float, angle_tol_rad: float
+def _frame_errors(
+    position: np.ndarray,
+    rotation: np.ndarray,
+    keys: np.ndarray,
+    tolerances: tuple[float, float],
+    curves: tuple[Curve, ...],
 ) -> np.ndarray:
-    """Every frame's error when read from the ``keys`` (sorted frame indices) around it, in
-    tolerances: max(distance / position_tol, angle / angle_tol); the keys themselves err by 0."""
+    """(curves, frames): each frame's error read from the keys around it with each curve, in
+    tolerances (max of distance / position_tol and angle / angle_tol); keys err by 0."""
     frames = np.arange(len(rotation))
-    after = np.minimum(np.searchsorted(keys, frames, side="left"), len(keys) - 1)
-    nxt = keys[after]
+    nxt = keys[np.minimum(np.searchsorted(keys, frames, side="left"), len(keys) - 1)]
     prev = keys[np.maximum(np.searchsorted(keys, frames, side="right") - 1, 0)]
     span = nxt - prev
     u = np.divide(frames - prev, span, out=np.zeros(len(frames)), where=span > 0)
-    pos = position[prev] * (1.0 - u)[:, None] + position[nxt] * u[:, None]
-    err = np.linalg.norm(pos - position, axis=1) / position_tol
-    q = slerp_quaternions(rotation[prev], rotation[nxt], u)
-    cos_half = np.clip(np.abs(np.einsum("ij,ij->i", q, rotation)), 0.0, 1.0)
-    return np.maximum(err, 2.0 * np.arccos(cos_half) / angle_tol_rad)
+    position_tol, angle_tol_rad = tolerances
+    out = np.empty((len(curves), len(frames)))
+    for i, curve in enumerate(curves):
+        w = u if curve == CURVES[0] else curve_fraction(curve, u)  # the linear curve is the identity
+        pos = position[prev] * (1.0 - w)[:, None] + position[nxt] * w[:, None]
+        err = np.linalg.norm(pos - position, axis=1) / position_tol
+        q = slerp_quaternions(rotation[prev], rotation[nxt], w)
+        cos_half = np.clip(np.abs(np.einsum("ij,ij->i", q, rotation)), 0.0, 1.0)
+        out[i] = np.maximum(err, 2.0 * np.arccos(cos_half) / angle_tol_rad)
+    return out
+
+
+def interpolation_error(
+    position: np.ndarray,
+    rotation: np.ndarray,
+    keys: np.ndarray,
+    tolerances: tuple[float, float],
+    curves: tuple[Curve, ...] = CURVES,
+) -> tuple[np.ndarray, np.ndarray]:
+    """Every frame's error (in ``tolerances``: position, angle in radians) when each segment between
+    ``keys`` (sorted frame indices) takes its best of ``curves``, and the curve index of every key
+    (the curve into it; 0 for the first)."""
+    errors = _frame_errors(position, rotation, keys, tolerances, curves)
+    n = len(rotation)
+    if len(keys) < 2:
+        return np.zeros(n), np.zeros(len(keys), dtype=int)
+    worst = np.maximum.reduceat(errors[:, : n - 1], keys[:-1], axis=1)  # (curves, segments)
+    best = np.argmin(worst, axis=0)
+    segment = np.minimum(np.searchsorted(keys, np.arange(n), side="right") - 1, len(keys) - 2)
+    chosen = errors[best[segment], np.arange(n)]
+    return chosen, np.concatenate([[0], best])
 
 
 def reduce_keys(
-    position: np.ndarray, rotation: np.ndarray, position_tol: float, angle_tol_rad: float
-) -> np.ndarray:
-    """The frame indices to key so that interpolation errs by at most the tolerances everywhere.
+    position: np.ndarray,
+    rotation: np.ndarray,
+    position_tol: float,
+    angle_tol_rad: float,
+    curves: tuple[Curve, ...] = CURVES,
+) -> tuple[np.ndarray, np.ndarray]:
+    """The frame indices to key, and each key's curve (an index of ``curves``), so that MMD's
+    interpolation errs by at most the tolerances everywhere.
 
     ``position`` (F, 3) and ``rotation`` (F, 4, unit quaternions with continuous signs) are the
     track at every frame. The first and last frames are always keys.
     """
     n = len(rotation)
     if n <= 2:
-        return np.arange(n)
+        return np.arange(n), np.zeros(n, dtype=int)
     keys = np.array([0, n - 1])
     while True:
-        err = interpolation_error(position, rotation, keys, position_tol, angle_tol_rad)
+        err, chosen = interpolation_error(position, rotation, keys, (position_tol, angle_tol_rad), curves)
         bad = np.flatnonzero(err > 1.0)
         if len(bad) == 0:
-            return keys
+            return keys, chosen
         # the worst frame of each segment that errs: sort the bad frames by segment, worst first
         segment = np.searchsorted(keys, bad, side="right")
         order = np.lexsort((-err[bad], segment))

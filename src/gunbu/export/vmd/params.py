@@ -12,6 +12,7 @@ from gunbu.tables import from_table, packaged_toml
 class KeyParams:
     lever_tolerance_m: float
     position_tolerance_m: float
+    eased_curves: bool
 
 
 @dataclass(frozen=True)

@@ -48,14 +48,16 @@ def sjis(text: str, size: int) -> bytes:
     return raw.ljust(size, b"\0")
 
 
-def _bone_curve() -> np.ndarray:
-    # The first 16 bytes are x1, y1, x2, y2 of the X, Y, Z and rotation curves (4 each, grouped by
-    # control point); MMD repeats them in three more rows, each shifted one byte.
-    row = np.array([LINEAR_LOW] * 8 + [LINEAR_HIGH] * 8, dtype=np.uint8)
+def bone_curve(x1: int, y1: int, x2: int, y2: int) -> np.ndarray:
+    """The 64 interpolation bytes of a bone key whose X, Y, Z and rotation share one curve.
+
+    The first 16 bytes are x1, y1, x2, y2 of the X, Y, Z and rotation curves (4 each, grouped by
+    control point); MMD repeats them in three more rows, each shifted one byte."""
+    row = np.repeat(np.array([x1, y1, x2, y2], dtype=np.uint8), 4)
     return np.concatenate([np.concatenate([row[r:], np.zeros(r, np.uint8)]) for r in range(4)])
 
 
-BONE_CURVE = _bone_curve()
+BONE_CURVE = bone_curve(LINEAR_LOW, LINEAR_LOW, LINEAR_HIGH, LINEAR_HIGH)
 # Camera curves: x1, x2, y1, y2 for X, Y, Z, rotation, distance and view angle.
 CAMERA_CURVE = np.tile(np.array([LINEAR_LOW, LINEAR_HIGH, LINEAR_LOW, LINEAR_HIGH], np.uint8), 6)
 
@@ -72,14 +74,24 @@ class CameraKeys:
     fov_deg: np.ndarray
 
 
-def bone_records(name: str, frames: np.ndarray, position: np.ndarray, rotation: np.ndarray) -> np.ndarray:
-    """One bone's keys as VMD records."""
+def bone_records(
+    name: str,
+    frames: np.ndarray,
+    position: np.ndarray,
+    rotation: np.ndarray,
+    curves: np.ndarray | None = None,
+) -> np.ndarray:
+    """One bone's keys as VMD records; ``curves`` (K, 4) are each key's Bézier control points (the
+    curve from the key before into it), linear when omitted."""
     rec = np.zeros(len(frames), dtype=BONE_KEY)
     rec["name"] = sjis(name, 15)
     rec["frame"] = frames
     rec["position"] = position
     rec["rotation"] = rotation
-    rec["curve"] = BONE_CURVE
+    if curves is None:
+        rec["curve"] = BONE_CURVE
+    else:
+        rec["curve"] = np.array([bone_curve(*map(int, c)) for c in curves], dtype=np.uint8).reshape(-1, 64)
     return rec
 
 
