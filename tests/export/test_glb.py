@@ -193,3 +193,51 @@ def test_the_same_show_gives_the_same_glb_bytes(tmp_path: Path) -> None:
     a = write_glb(baked_from_arrays(2), small_plan(2), [], tmp_path / "a.glb").read_bytes()
     b = write_glb(baked_from_arrays(2), small_plan(2), [], tmp_path / "b.glb").read_bytes()
     assert a == b
+
+
+def test_the_scene_has_audience_top_and_section_cameras(glb3) -> None:
+    path, baked, plan = glb3
+    gltf, _ = read_glb(path)
+    names = [n.name for n in gltf.nodes]
+    scene_roots = {gltf.nodes[i].name for i in gltf.scenes[0].nodes}
+    assert {"camera_audience", "camera_top", "camera_sections"} <= scene_roots
+    for name in ("camera_audience", "camera_top", "camera_sections"):
+        node = gltf.nodes[names.index(name)]
+        cam = gltf.cameras[node.camera]
+        assert cam.type == "perspective" and cam.perspective.yfov == pytest.approx(np.radians(30))
+        forward = Rotation.from_quat(node.rotation).apply([0.0, 0.0, -1.0])
+        to_stage = -np.asarray(node.translation) / np.linalg.norm(node.translation)
+        assert forward @ to_stage > 0.9  # it looks at the stage
+    audience = gltf.nodes[names.index("camera_audience")]
+    assert audience.translation[2] > plan.stage.depth_m / 2 and audience.translation[1] > 1.0
+    top = gltf.nodes[names.index("camera_top")]
+    assert Rotation.from_quat(top.rotation).apply([0.0, 0.0, -1.0])[1] < -0.9  # looking down
+
+
+def test_the_section_camera_cuts_at_each_section_and_frames_every_dancer(tmp_path: Path) -> None:
+    baked, plan = baked_from_arrays(3, seconds=26.0), small_plan(3)  # the song's two sections
+    path = write_glb(baked, plan, [], tmp_path / "scene.glb")
+    gltf, blob = read_glb(path)
+    node = [n.name for n in gltf.nodes].index("camera_sections")
+    anim = gltf.animations[0]
+    samplers = {c.target.path: anim.samplers[c.sampler] for c in anim.channels if c.target.node == node}
+    assert set(samplers) == {"translation", "rotation"}
+    assert {s.interpolation for s in samplers.values()} == {"STEP"}
+    times = read_glb_array(gltf, blob, samplers["translation"].input)[:, 0]
+    assert list(times) == pytest.approx([s.start_s for s in plan.music.sections])
+    eye = read_glb_array(gltf, blob, samplers["translation"].output)
+    rot = read_glb_array(gltf, blob, samplers["rotation"].output)
+    tan_v = np.tan(np.radians(15))
+    for k, start in enumerate(times):
+        end = times[k + 1] if k + 1 < len(times) else baked.times_s[-1]
+        frames = (baked.times_s >= start) & (baked.times_s <= end)
+        cam = Rotation.from_quat(rot[k])
+        for d in range(baked.n_dancers):
+            local = cam.inv().apply(baked.root_pos[d, frames] - eye[k])
+            assert np.all(local[:, 2] < 0)
+            assert np.all(np.abs(local[:, 0] / local[:, 2]) < tan_v * 16 / 9)
+            assert np.all(np.abs(local[:, 1] / local[:, 2]) < tan_v)
+    report = validate_glb(path)  # with the STEP camera channels
+    assert report["issues"]["numErrors"] == 0, [
+        m for m in report["issues"]["messages"] if m["severity"] == 0
+    ][:5]

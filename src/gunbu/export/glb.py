@@ -3,8 +3,10 @@
 Layout (docs/SHOW_FORMAT.md): Y up, metres, +z toward the audience. Nodes ``stage``,
 ``dancer_NN`` (children: the joint hierarchy ``dancer_NN_<vrmBone>`` rooted at ``dancer_NN_hips``
 and the skinned mesh ``dancer_NN_mannequin``), ``spot_NN`` carrying ``KHR_lights_punctual`` spot
-lights. One animation, ``show``: hips translations and joint rotations of every dancer (sharing one
-time accessor) and the spot rotations at their cue times.
+lights, and the cameras ``camera_audience``, ``camera_top`` and ``camera_sections`` (cut to each
+section, framing the group: :mod:`gunbu.export.glb_cameras`). One animation, ``show``: hips
+translations and joint rotations of every dancer (sharing one time accessor), the spot rotations at
+their cue times and the section camera's cuts.
 
 Size (the GLB is also inlined in show.html): joint rotations are normalized SHORT quaternions
 (allowed for rotation outputs by glTF 2.0, "animation.sampler"), half the bytes of floats; each
@@ -25,6 +27,7 @@ import pygltflib as g
 from gunbu.choreo.model import Plan
 from gunbu.errors import InputError
 from gunbu.export.badges import badge_png
+from gunbu.export.glb_cameras import add_cameras
 from gunbu.export.keyframes import continuous_quaternions, quantize_quaternions, reduce_keyframes
 from gunbu.export.mannequin import build_mannequin
 from gunbu.export.palette import dancer_label, hex_to_linear, mannequin_data
@@ -415,6 +418,7 @@ def build_gltf(baked: BakedShow, plan: Plan, lights: list[LightTrack]) -> tuple[
                         target=g.AnimationChannelTarget(node=node, path="rotation"),
                     )
                 )
+    scene_nodes.extend(add_cameras(gltf, buf, anim, baked, plan))
     gltf.animations.append(anim)
     gltf.scenes.append(g.Scene(name="show", nodes=scene_nodes))
     blob = buf.blob()
