@@ -1,11 +1,13 @@
 // Camera presets: audience (front of house), top-down (the formation view), orbit (free, with
-// OrbitControls) and follow (behind a dancer's shoulder from the audience side).
+// OrbitControls), follow (behind a dancer's shoulder from the audience side) and cuts (the
+// scene.glb's camera_sections node, which the show animation cuts to a shot of the group at every
+// section).
 import * as THREE from 'three';
 import { OrbitControls } from 'three/addons/controls/OrbitControls.js';
 import type { Show } from './show';
 import type { DancerView } from './dancers';
 
-export type CameraMode = 'audience' | 'top' | 'orbit' | 'follow';
+export type CameraMode = 'audience' | 'top' | 'orbit' | 'follow' | 'cuts';
 
 export interface CameraRig {
   readonly mode: CameraMode;
@@ -19,6 +21,7 @@ export function createCameraRig(
   dom: HTMLElement,
   show: Show,
   dancers: DancerView[],
+  sectionCamera: THREE.Object3D | null = null,
 ): CameraRig {
   const w = show.stage.width_m;
   const d = show.stage.depth_m;
@@ -82,6 +85,12 @@ export function createCameraRig(
     },
     update(dtS) {
       if (mode === 'orbit') controls.update();
+      if (mode === 'cuts' && sectionCamera) {
+        // The mixer has moved the node to the current section's shot: look through it.
+        sectionCamera.updateWorldMatrix(true, false);
+        sectionCamera.getWorldPosition(camera.position);
+        sectionCamera.getWorldQuaternion(camera.quaternion);
+      }
       if (mode === 'follow' && dancers[followed]) {
         dancers[followed].anchor.getWorldPosition(focus);
         wanted.set(focus.x * 0.85, 2.8, focus.z + 6);

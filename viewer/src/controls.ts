@@ -89,6 +89,7 @@ export function createControls({ clock, cameras, nDancers, seekByEight }: Contro
     else if (key === '0' || key === 'a') setCamera('audience');
     else if (key === 't') setCamera('top');
     else if (key === 'o') setCamera('orbit');
+    else if (key === 'c') setCamera('cuts');
     else if (key === 's') setSpeed(clock.rate === 1 ? 0.5 : 1);
     else if (key === 'h' || key === '?') toggleHelp();
     else if (key === 'Escape') toggleHelp(false);

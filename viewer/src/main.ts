@@ -107,7 +107,13 @@ async function init(): Promise<void> {
   resize();
   window.addEventListener('resize', resize);
 
-  const cameras = createCameraRig(camera, renderer.domElement, show, troupe.dancers);
+  const cameras = createCameraRig(
+    camera,
+    renderer.domElement,
+    show,
+    troupe.dancers,
+    gltf?.scene.getObjectByName('camera_sections') ?? null,
+  );
   // The audience and top views are framed for the window's shape: frame them again when it changes.
   window.addEventListener('resize', () => {
     if (cameras.mode === 'audience' || cameras.mode === 'top') cameras.set(cameras.mode);

@@ -165,6 +165,12 @@ test('camera presets and the help overlay render', async () => {
   await page.keyboard.press('t');
   await page.waitForTimeout(400);
   await page.screenshot({ path: join(artifacts, '03-top-down.png') });
+  await page.keyboard.press('c');
+  await page.waitForTimeout(400);
+  const cuts = await page.locator('[data-camera="cuts"]').evaluate((el) => el.classList.contains('on'));
+  assert.ok(cuts, 'c did not switch to the section cuts camera');
+  const cutsPng = await page.locator('#stage canvas').screenshot({ path: join(artifacts, '03b-section-cuts.png') });
+  assert.ok((await pixelStats(cutsPng)).variance > 100, 'the section camera shows a blank canvas');
   await page.keyboard.press('2');
   await page.keyboard.press('Space');
   await page.waitForTimeout(1500);
