@@ -27,8 +27,14 @@ def paper1_show(paper1: Path, tmp_path_factory: pytest.TempPathFactory) -> Path:
 def test_output_folder_has_every_file_of_the_contract(paper1_show: Path) -> None:
     for name in ("show.json", "scene.glb", "show.html", "formations.pdf", "formations.png"):
         assert (paper1_show / name).is_file(), name
-    bvhs = sorted(p.name for p in (paper1_show / "dancers").iterdir())
-    assert bvhs == [f"{k:02d}.bvh" for k in range(1, 6)]
+    dancers = sorted(p.name for p in (paper1_show / "dancers").iterdir())
+    assert dancers == sorted(
+        [f"{k:02d}.bvh" for k in range(1, 6)] + [f"{k:02d}.vmd" for k in range(1, 6)] + ["README.txt"]
+    )
+    for name in ("camera.vmd", "lights.csv", "lights.qxw"):
+        assert (paper1_show / name).is_file(), name
+    files = read_show_json(paper1_show / "show.json")["files"]
+    assert files["camera"] == "camera.vmd" and files["lights_qlc"] == "lights.qxw"
 
 
 def test_show_json_is_valid_and_describes_the_dancers(paper1_show: Path) -> None:

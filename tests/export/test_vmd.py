@@ -154,3 +154,5 @@ def test_bad_input_is_one_error(tmp_path: Path) -> None:
         write_dancer_vmd(baked_from_arrays(2), 3, tmp_path / "04.vmd")
     with pytest.raises(InputError, match="at most 15"):
         sjis("とても長いボーンの名前です", 15)
+    with pytest.raises(InputError, match="cannot write the VMD"):
+        write_dancer_vmd(baked_from_arrays(1), 0, tmp_path / "no" / "such" / "01.vmd")

@@ -58,20 +58,21 @@ def _frame_errors(
 ) -> np.ndarray:
     """(curves, frames): each frame's error read from the keys around it with each curve, in
     tolerances (max of distance / position_tol and angle / angle_tol); keys err by 0."""
-    frames = np.arange(len(rotation))
-    nxt = keys[np.minimum(np.searchsorted(keys, frames, side="left"), len(keys) - 1)]
-    prev = keys[np.maximum(np.searchsorted(keys, frames, side="right") - 1, 0)]
-    span = nxt - prev
-    u = np.divide(frames - prev, span, out=np.zeros(len(frames)), where=span > 0)
+    n = len(rotation)
+    span = np.diff(keys)  # keys are sorted and distinct: each frame but the last has a segment
+    prev = np.append(np.repeat(keys[:-1], span), n - 1)
+    nxt = np.append(np.repeat(keys[1:], span), n - 1)
+    u = np.append((np.arange(n - 1) - prev[:-1]) / np.repeat(span, span), 0.0)
     position_tol, angle_tol_rad = tolerances
-    out = np.empty((len(curves), len(frames)))
+    out = np.empty((len(curves), n))
     for i, curve in enumerate(curves):
         w = u if curve == CURVES[0] else curve_fraction(curve, u)  # the linear curve is the identity
-        pos = position[prev] * (1.0 - w)[:, None] + position[nxt] * w[:, None]
-        err = np.linalg.norm(pos - position, axis=1) / position_tol
         q = slerp_quaternions(rotation[prev], rotation[nxt], w)
         cos_half = np.clip(np.abs(np.einsum("ij,ij->i", q, rotation)), 0.0, 1.0)
-        out[i] = np.maximum(err, 2.0 * np.arccos(cos_half) / angle_tol_rad)
+        out[i] = 2.0 * np.arccos(cos_half) / angle_tol_rad
+        if np.isfinite(position_tol):  # bones that only turn have no position error
+            pos = position[prev] * (1.0 - w)[:, None] + position[nxt] * w[:, None]
+            np.maximum(out[i], np.linalg.norm(pos - position, axis=1) / position_tol, out=out[i])
     return out
 
 
@@ -83,15 +84,17 @@ def interpolation_error(
     curves: tuple[Curve, ...] = CURVES,
 ) -> tuple[np.ndarray, np.ndarray]:
     """Every frame's error (in ``tolerances``: position, angle in radians) when each segment between
-    ``keys`` (sorted frame indices) takes its best of ``curves``, and the curve index of every key
-    (the curve into it; 0 for the first)."""
-    errors = _frame_errors(position, rotation, keys, tolerances, curves)
+    ``keys`` (sorted frame indices, the first and last frames among them) takes its best of
+    ``curves``, and the curve index of every key (the curve into it; 0 for the first)."""
     n = len(rotation)
     if len(keys) < 2:
         return np.zeros(n), np.zeros(len(keys), dtype=int)
+    errors = _frame_errors(position, rotation, keys, tolerances, curves)
+    if len(curves) == 1:
+        return errors[0], np.zeros(len(keys), dtype=int)
     worst = np.maximum.reduceat(errors[:, : n - 1], keys[:-1], axis=1)  # (curves, segments)
     best = np.argmin(worst, axis=0)
-    segment = np.minimum(np.searchsorted(keys, np.arange(n), side="right") - 1, len(keys) - 2)
+    segment = np.append(np.repeat(np.arange(len(keys) - 1), np.diff(keys)), len(keys) - 2)
     chosen = errors[best[segment], np.arange(n)]
     return chosen, np.concatenate([[0], best])
 
@@ -122,4 +125,4 @@ def reduce_keys(
         segment = np.searchsorted(keys, bad, side="right")
         order = np.lexsort((-err[bad], segment))
         first = np.concatenate([[True], segment[order][1:] != segment[order][:-1]])
-        keys = np.union1d(keys, bad[order][first])
+        keys = np.sort(np.concatenate([keys, bad[order][first]]))  # bad frames are never keys

@@ -127,5 +127,8 @@ def write_vmd(
         struct.pack("<I", 0),  # self-shadow keys
     ]
     out = Path(path)
-    out.write_bytes(b"".join(parts))
+    try:
+        out.write_bytes(b"".join(parts))
+    except OSError as exc:
+        raise InputError(f"{out}: cannot write the VMD file ({exc.strerror or exc})") from None
     return out
