@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # Install the system packages Gunbu needs when they are missing (Debian/Ubuntu, apt-get).
 #   scripts/sysdeps.sh demo   fluidsynth + a General MIDI SoundFont (the show's audio), a CJK font
-#   scripts/sysdeps.sh test   the same, plus Debian's chromium for the viewer's browser tests
+#   scripts/sysdeps.sh test   the same, plus Debian's chromium for the viewer's browser tests and
+#                             QLC+ (qlcplus), which the lights.qxw tests open headless
 #   scripts/sysdeps.sh bench  the same, plus a second General MIDI SoundFont (FluidR3_GM), so
 #                             bench/bench_audio.py renders each song with two different synthesiser sounds
 set -euo pipefail
@@ -26,6 +27,7 @@ has_cjk_font || missing+=(fonts-noto-cjk)
 if [ "$want" = "test" ] || [ "$want" = "bench" ]; then
   command -v chromium >/dev/null 2>&1 || missing+=(chromium)
   command -v pdftoppm >/dev/null 2>&1 || missing+=(poppler-utils)
+  command -v qlcplus >/dev/null 2>&1 || missing+=(qlcplus)
 fi
 if [ "${#missing[@]}" -eq 0 ]; then
   exit 0

@@ -19,9 +19,11 @@ from gunbu.export import (
     write_viewer,
 )
 from gunbu.export.audio import start_render
+from gunbu.export.vmd import write_camera_vmd, write_dancer_vmd, write_mmd_readme
 from gunbu.fonts import missing_font_note
 from gunbu.formats import is_audio
 from gunbu.lighting import LightTrack, design_lights, export_cues
+from gunbu.lighting.qxw import export_qxw
 from gunbu.motion import Library
 from gunbu.music import analyze, analyze_with_midi
 from gunbu.options import ShowOptions, check_song_path
@@ -158,13 +160,14 @@ def _build(
     progress.step("audio: " + (audio_path.name if audio_path else "none (the viewer plays silently)"))
 
     _write_scene(plan, baked, lights, folder, files)
-    progress.step("wrote scene.glb and dancers/*.bvh")
+    progress.step("wrote scene.glb, dancers/*.bvh, dancers/*.vmd and camera.vmd")
 
     sheet.finish()
     files["formations"] = "formations.pdf"
     if lights:
         files["lights"] = export_cues(lights, folder).name
-    progress.step("wrote formations.pdf and the lighting cue list")
+        files["lights_qlc"] = export_qxw(lights, folder, plan.music.duration_s).name
+    progress.step("wrote formations.pdf, the lighting cue list and the QLC+ workspace")
 
     doc = build_document(plan, baked, lights, files, audio_offset_s=opts.audio_offset_s)
     write_show_json(doc, folder / "show.json")
@@ -198,4 +201,7 @@ def _write_scene(
     (folder / "dancers").mkdir()
     for k in range(plan.n_dancers):
         write_dancer_bvh(baked, k, folder / "dancers" / f"{k + 1:02d}.bvh")
+        write_dancer_vmd(baked, k, folder / "dancers" / f"{k + 1:02d}.vmd")
+    write_mmd_readme(folder / "dancers")
     files["dancers"] = "dancers/"
+    files["camera"] = write_camera_vmd(baked, folder / "camera.vmd").name
