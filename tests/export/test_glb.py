@@ -39,10 +39,12 @@ def test_nodes_are_named_as_the_show_format_says(glb3) -> None:
     scene_roots = {gltf.nodes[i].name for i in gltf.scenes[0].nodes}
     assert {"stage", "dancer_01", "dancer_02", "dancer_03"} <= scene_roots
     for k in (1, 2, 3):
-        for bone in SKELETON.joint_names:
-            assert f"dancer_{k:02d}_{bone}" in names
         root = gltf.nodes[names.index(f"dancer_{k:02d}")]
-        assert names.index(f"dancer_{k:02d}_hips") in root.children
+        hips = [c for c in root.children if gltf.nodes[c].name == "hips"]
+        assert len(hips) == 1
+        # The dancer's skeleton under its node: every joint carries its plain VRM humanoid bone name.
+        skin = next(s for s in gltf.skins if s.joints[0] == hips[0])
+        assert [gltf.nodes[j].name for j in skin.joints] == list(SKELETON.joint_names)
     assert [a.name for a in gltf.animations] == ["show"]
     assert gltf.asset.version == "2.0"
 
@@ -53,11 +55,9 @@ def test_each_dancer_is_a_skinned_mannequin_in_its_own_colour(glb3) -> None:
     skinned = [n for n in gltf.nodes if n.skin is not None]
     assert len(skinned) == 3
     colours = set()
-    for k, node in enumerate(skinned):
+    for node in skinned:
         skin = gltf.skins[node.skin]
-        assert [gltf.nodes[j].name for j in skin.joints] == [
-            f"dancer_{k + 1:02d}_{b}" for b in SKELETON.joint_names
-        ]
+        assert [gltf.nodes[j].name for j in skin.joints] == list(SKELETON.joint_names)
         body = gltf.meshes[node.mesh].primitives[0]
         colours.add(
             tuple(round(c, 4) for c in gltf.materials[body.material].pbrMetallicRoughness.baseColorFactor)
@@ -92,14 +92,14 @@ def test_animation_reproduces_the_baked_motion_within_the_key_tolerance(glb3) ->
     path, baked, _plan = glb3
     gltf, blob = read_glb(path)
     anim = gltf.animations[0]
-    names = [n.name for n in gltf.nodes]
+    # Which dancer a joint belongs to: its skin (the joints' names are the plain bone names).
+    dancer_of = {j: k for k, skin in enumerate(gltf.skins) for j in skin.joints}
     seen = set()
     for ch in anim.channels:
-        name = names[ch.target.node]
-        if not name.startswith("dancer_"):
+        if ch.target.node not in dancer_of:
             continue
-        k = int(name[7:9]) - 1
-        bone = name[10:]
+        k = dancer_of[ch.target.node]
+        bone = gltf.nodes[ch.target.node].name
         s = anim.samplers[ch.sampler]
         t = read_glb_array(gltf, blob, s.input)[:, 0]
         out = read_glb_array(gltf, blob, s.output)
@@ -186,7 +186,8 @@ def test_three_js_gltf_loader_parses_the_scene(glb3) -> None:
     assert info["skinned"] == 6  # body + badge primitive per dancer
     assert [a["name"] for a in info["animations"]] == ["show"]
     assert abs(info["animations"][0]["duration"] - baked.times_s[-1]) < 1e-3
-    assert "dancer_03_hips" in info["names"]
+    # three.js makes repeated names unique (hips, hips_1, …); the dancers' nodes keep their ids.
+    assert "hips" in info["names"] and "hips_2" in info["names"] and "dancer_03" in info["names"]
 
 
 def test_the_same_show_gives_the_same_glb_bytes(tmp_path: Path) -> None:

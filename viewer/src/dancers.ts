@@ -84,6 +84,15 @@ export async function simplifyBodies(glbScene: THREE.Object3D, show: Show, keep:
   }
 }
 
+/**
+ * The dancer's hips joint. scene.glb names the joints with the plain VRM bone names (`hips`, which
+ * GLTFLoader makes unique as `hips_1`, `hips_2`, …) under the dancer's node; older files and the
+ * viewer's fixture used `dancer_NN_hips`.
+ */
+function hipsOf(body: THREE.Object3D, node: string): THREE.Object3D | undefined {
+  return body.children.find((c) => c.name === `${node}_hips` || /^hips(_\d+)?$/.test(c.name));
+}
+
 /** A simple capsule stand-in, used only when the page carries no scene.glb. */
 function standIn(color: string): THREE.Object3D {
   const body = new THREE.Mesh(
@@ -144,7 +153,7 @@ export function createTroupe(
   for (const d of show.dancers) {
     let anchor: THREE.Object3D | undefined;
     let body = gltf?.scene.getObjectByName(d.node);
-    if (body) anchor = gltf?.scene.getObjectByName(`${d.node}_hips`) ?? body;
+    if (body) anchor = hipsOf(body, d.node) ?? body;
     if (!body || !anchor) {
       body = standIn(d.color);
       scene.add(body);

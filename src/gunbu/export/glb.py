@@ -1,8 +1,9 @@
 """scene.glb: the dancers as skinned mannequins, the stage floor and the ten spots, one animation.
 
 Layout (docs/SHOW_FORMAT.md): Y up, metres, +z toward the audience. Nodes ``stage``,
-``dancer_NN`` (children: the joint hierarchy ``dancer_NN_<vrmBone>`` rooted at ``dancer_NN_hips``
-and the skinned mesh ``dancer_NN_mannequin``), ``spot_NN`` carrying ``KHR_lights_punctual`` spot
+``dancer_NN`` (children: the joint hierarchy named with the plain VRM humanoid bone names, rooted at
+``hips``, so retargeting tools match them; the dancer's node carries the id; and the skinned mesh
+``dancer_NN_mannequin``), ``spot_NN`` carrying ``KHR_lights_punctual`` spot
 lights. One animation, ``show``: hips translations and joint rotations of every dancer (sharing one
 time accessor) and the spot rotations at their cue times.
 
@@ -269,7 +270,7 @@ def _add_dancer(
         joint_nodes.append(
             _node(
                 gltf,
-                name=f"dancer_{label}_{name}",
+                name=name,
                 translation=[float(v) for v in t],
                 rotation=[float(v) for v in first_rot[j]],
             )
