@@ -34,7 +34,7 @@ python: $(PIP_STAMP)
 $(PIP_STAMP): pyproject.toml
 	@test -x $(PY) || python3 -m venv $(VENV)
 	@$(PY) -m pip install -q --upgrade pip
-	@$(PY) -m pip install -q -e '.[dev,audio]'
+	@$(PY) -m pip install -q -e '.[dev,audio,video]'
 	@touch $@
 
 viewer: $(VIEWER_OUT)

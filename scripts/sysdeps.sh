@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # Install the system packages Gunbu needs when they are missing (Debian/Ubuntu, apt-get).
 #   scripts/sysdeps.sh demo   fluidsynth + a General MIDI SoundFont (the show's audio)
-#   scripts/sysdeps.sh test   the same, plus Debian's chromium for the viewer's browser tests
+#   scripts/sysdeps.sh test   the same, plus Debian's chromium for the viewer's browser tests and
+#                             ffmpeg for 'gunbu render' (Chromium steps the viewer, ffmpeg encodes)
 set -euo pipefail
 want="${1:-demo}"
 missing=()
@@ -11,6 +12,7 @@ command -v node >/dev/null 2>&1 || missing+=(nodejs npm)
 if [ "$want" = "test" ]; then
   command -v chromium >/dev/null 2>&1 || missing+=(chromium)
   command -v pdftoppm >/dev/null 2>&1 || missing+=(poppler-utils)
+  command -v ffmpeg >/dev/null 2>&1 || missing+=(ffmpeg)
 fi
 if [ "${#missing[@]}" -eq 0 ]; then
   exit 0

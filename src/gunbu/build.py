@@ -116,8 +116,13 @@ def build_show(song: Path, folder: Path, opts: ShowOptions, progress: Progress) 
     progress.step("wrote formations.pdf and the lighting cue list")
 
     doc = build_document(plan, baked, lights, files, audio_offset_s=opts.audio_offset_s)
+    for dancer, name in zip(doc["dancers"], opts.names, strict=False):
+        dancer["name"] = name  # --names: the viewer's tags show them beside the numbers
     write_show_json(doc, folder / "show.json")
-    write_viewer(folder / "show.json", folder / "scene.glb", audio_path, folder / "show.html")
+    write_viewer(
+        folder / "show.json", folder / "scene.glb", audio_path, folder / "show.html",
+        characters=opts.characters, n_dancers=plan.n_dancers,
+    )  # fmt: skip
     progress.step("wrote show.json and show.html")
 
     return [

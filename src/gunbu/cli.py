@@ -13,6 +13,7 @@ from collections.abc import Callable, Sequence
 from pathlib import Path
 from typing import Any
 
+from gunbu.cli_render import add_character_options, add_render_command, render_command, render_options
 from gunbu.errors import GunbuError, InputError
 from gunbu.progress import Progress
 
@@ -31,6 +32,7 @@ examples:
   gunbu retarget in.bvh out.bvh               a BVH retargeted to Gunbu's skeleton
   gunbu retarget gBR_sFM_cAll_d04_mBR0_ch01.npz out.bvh   an AIST++ sequence on Gunbu's skeleton
   gunbu evaluate out/song                     quality measures of a generated show
+  gunbu render out/song --size 1920x1080      the show as an MP4 video with its music
 """
 
 
@@ -96,6 +98,9 @@ def _add_show_options(p: argparse.ArgumentParser) -> None:
     p.add_argument("--stage", metavar="WxD", help="stage size in metres (default 10x8)")
     p.add_argument("--explain", action="store_true", help="print why each decision was made, as a timeline")
     p.add_argument("--force", action="store_true", help="replace an existing output folder")
+    p.add_argument("--video", action="store_true", help="also render show.mp4 (see 'gunbu render')")
+    p.add_argument("--names", metavar="A,B,…", help="dancers' names for the viewer's tags, in dancer order")
+    add_character_options(p)
 
 
 class _Version(argparse.Action):
@@ -148,6 +153,7 @@ def build_parser() -> argparse.ArgumentParser:
     common = [_global_options(in_command=True)]
     _add_music_commands(sub, common)
     _add_show_commands(sub, common)
+    add_render_command(sub, common)
     _add_library_commands(sub, common)
     return parser
 
@@ -301,8 +307,13 @@ def _analyze(args: argparse.Namespace, progress: Progress) -> None:
 
 def _generate(args: argparse.Namespace, progress: Progress) -> None:
     """``gunbu generate SONG …`` and ``gunbu demo …``."""
+    from gunbu.export.characters import parse_characters, read_character
     from gunbu.pipeline import ShowOptions, generate, generate_demo
 
+    characters = parse_characters(args.character, args.characters)
+    for path in characters:  # a wrong file fails now, not after the show is built
+        read_character(path)
+    render = render_options(args, characters) if args.video else None
     opts = ShowOptions(
         dancers=args.dancers,
         seed=args.seed,
@@ -316,11 +327,17 @@ def _generate(args: argparse.Namespace, progress: Progress) -> None:
         stage=parse_stage(args.stage),
         explain=args.explain,
         force=args.force,
+        characters=characters,
+        names=tuple(n.strip() for n in args.names.split(",")) if args.names else (),
     )
     if args.command == "demo":
-        generate_demo(args.song, args.out, opts, progress)
+        out = generate_demo(args.song, args.out, opts, progress)
     else:
-        generate(args.song, args.out, opts, progress)
+        out = generate(args.song, args.out, opts, progress)
+    if render is not None:
+        from gunbu.export.video import render_video
+
+        render_video(out, out / "show.mp4", render, progress)
 
 
 def _formations(args: argparse.Namespace, progress: Progress) -> None:
@@ -385,6 +402,7 @@ COMMANDS: dict[str, Callable[[argparse.Namespace, Progress], None]] = {
     "import-bvh": _import_bvh,
     "retarget": _retarget,
     "evaluate": _evaluate,
+    "render": render_command,
 }
 
 

@@ -24,6 +24,8 @@ class ShowOptions:
     explain: bool = False
     force: bool = False
     render_audio: bool = True  # benchmarks switch the synthesiser off
+    characters: tuple[Path, ...] = ()  # VRM models the viewer dresses the dancers in (export.characters)
+    names: tuple[str, ...] = ()  # dancers' names for the viewer's tags (show.json dancers[].name)
 
 
 def check_song_path(song: Path) -> Path:
@@ -51,6 +53,10 @@ def check_options(opts: ShowOptions) -> None:
             ) from None
     if opts.midi is not None:
         check_song_path(opts.midi)
+    if len(opts.names) > opts.dancers or any(not n or len(n) > 24 for n in opts.names):
+        raise InputError(
+            f"--names: give at most {opts.dancers} names of 1 to 24 characters, separated by commas"
+        )
     if opts.library_dir is not None:
         from gunbu.motion import Library  # 0.5 s to import: only when a --library is given
 

@@ -16,11 +16,13 @@ import { countAt, chorusOrLast, seekByEight } from './music';
 import { positionsAt } from './formation';
 import { isSoftwareRenderer, parseQuality, rendererName } from './quality';
 import { benchOptions, hideForBreakdown, runBench, type BenchResult } from './bench';
+import { createRenderApi, placeTurntable, renderOptions, type RenderApi } from './render';
 
 declare global {
   interface Window {
     __gunbuViewer?: { ready: boolean; time(): number; clock: ShowClock; show: Show };
     __gunbuBench?: BenchResult;
+    __gunbuRender?: RenderApi;
   }
 }
 
@@ -63,14 +65,16 @@ async function init(): Promise<void> {
   }
   const { show, glb, audio } = embedded;
   const bench = benchOptions(location.search);
+  const render = renderOptions(location.search);
   document.body.classList.toggle('bench', bench !== null);
+  document.body.classList.toggle('render', render !== null);
   const title = show.song.title || show.song.source || 'Gunbu show';
   document.title = `${title} — Gunbu`;
   $('title').textContent = title;
   $('subtitle').textContent = `${show.dancers.length} dancers · ${Math.round(show.song.tempo_bpm ?? show.music.tempo_bpm)} bpm`;
 
   const stageEl = $('stage');
-  const { renderer, scene, camera } = createTheatre(stageEl, bench !== null);
+  const { renderer, scene, camera } = createTheatre(stageEl, bench !== null || render !== null);
   const quality = parseQuality(location.search, isSoftwareRenderer(rendererName(renderer.getContext())));
   if (bench?.hide.has('beams')) quality.beams = false;
   document.body.dataset.quality = quality.level;
@@ -98,8 +102,8 @@ async function init(): Promise<void> {
   const rig = createRig(scene, show, gltf?.scene ?? null, quality, troupe.dancers, pools);
 
   const resize = () => {
-    const w = bench ? bench.width : stageEl.clientWidth;
-    const h = bench ? bench.height : stageEl.clientHeight;
+    const w = render ? render.width : bench ? bench.width : stageEl.clientWidth;
+    const h = render ? render.height : bench ? bench.height : stageEl.clientHeight;
     renderer.setSize(w, h);
     camera.aspect = w / h;
     camera.updateProjectionMatrix();
@@ -112,6 +116,21 @@ async function init(): Promise<void> {
   window.addEventListener('resize', () => {
     if (cameras.mode === 'audience' || cameras.mode === 'top') cameras.set(cameras.mode);
   });
+  if (render) {
+    // A video: no page furniture, no clock of its own; the renderer outside steps the show time.
+    if (render.camera !== 'orbit') cameras.set(render.camera, render.follow);
+    const draw = (tS: number, dtS: number) => {
+      troupe.setTime(tS, () => positionsAt(show, countAt(show.music.counts_s, tS)));
+      rig.update(renderer, tS, render.camera === 'top' ? 0 : 1);
+      if (render.camera === 'orbit') placeTurntable(camera, show, tS);
+      else cameras.update(dtS);
+      troupe.chooseDetail(camera);
+      renderer.render(scene, camera);
+    };
+    window.__gunbuRender = createRenderApi(render, show.duration_s, renderer.domElement, draw);
+    $('loading').classList.add('hidden');
+    return;
+  }
   const clock = await openClock(show, audio, bench !== null);
   const timeline = createTimeline($('timeline'), show, (t) => clock.seek(t));
   const countDisplay = createCountDisplay($('count'), show);

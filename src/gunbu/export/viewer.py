@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import base64
 import re
+from collections.abc import Sequence
 from importlib import resources
 from pathlib import Path
 
@@ -70,8 +71,14 @@ def write_viewer(
     audio_path: str | Path | None,
     html_path: str | Path,
     template: str | None = None,
+    characters: Sequence[Path] = (),
+    n_dancers: int = 0,
 ) -> Path:
-    """Write the self-contained show.html; ``template`` overrides the built viewer (tests)."""
+    """Write the self-contained show.html; ``template`` overrides the built viewer (tests).
+
+    ``characters``: VRM files the dancers wear instead of the mannequin (one for everyone, or one per
+    dancer, cycled over the ``n_dancers``), checked and embedded by :mod:`gunbu.export.characters`.
+    """
     show_json_path, glb_path, html_path = Path(show_json_path), Path(glb_path), Path(html_path)
     page = template if template is not None else viewer_template()
     show_json = _read_bytes(show_json_path, "show.json").decode("utf-8").strip()
@@ -88,6 +95,10 @@ def write_viewer(
         mime = AUDIO_MIME[suffix]
         audio = _read_bytes(audio_path, "audio")
     html = fill_template(page, show_json, glb, audio, mime)
+    if characters:
+        from gunbu.export.characters import embed_characters
+
+        html = embed_characters(html, characters, n_dancers)
     try:
         html_path.write_text(html, encoding="utf-8")
     except OSError as e:

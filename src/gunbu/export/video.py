@@ -1,0 +1,276 @@
+"""show.mp4: the show's viewer rendered frame by frame in headless Chromium, encoded by ffmpeg.
+
+The page is the show's own viewer (the built template filled from show.json and scene.glb, with the
+characters of ``--character`` when given) in its render mode (``viewer/src/render.ts``): it draws
+nothing by itself; each call steps the show clock to the next frames, renders them at the asked size
+and camera and hands them out as JPEG, so no frame is dropped however slow the machine. The frames
+go to ffmpeg as an MJPEG stream (JPEG keeps the transfer out of the browser small: raw RGBA
+through ``readPixels`` moved 3.7 MB a 720p frame and reached 11 fps), which encodes H.264 (yuv420p,
+``+faststart``) with the show's audio as AAC, cut to the exact length of the frames.
+
+Nothing is left behind on failure: the video is written to a hidden file beside the output and
+moved into place only when ffmpeg has finished.
+"""
+
+from __future__ import annotations
+
+import base64
+import json
+import os
+import queue
+import shutil
+import subprocess
+import tempfile
+import threading
+import time
+from collections.abc import Sequence
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+from gunbu.errors import GunbuError, InputError
+from gunbu.export.viewer import write_viewer
+from gunbu.progress import Progress
+
+SIZES = {"1280x720": (1280, 720), "1920x1080": (1920, 1080)}
+# Frames asked of the page per call: enough to hide the round trip, few enough for a smooth bar.
+BATCH = 6
+# H.264 settings: 'veryfast' leaves the two cores to Chromium, which is the slow part; CRF 20 keeps
+# the dancers' edges and the beams clean at 720p.
+X264 = ("-c:v", "libx264", "-preset", "veryfast", "-crf", "20", "-pix_fmt", "yuv420p")
+CHROMIUM_ARGS = (
+    "--no-sandbox",
+    "--disable-gpu",
+    "--no-first-run",
+    "--disable-background-networking",
+    "--disable-component-update",
+    "--disable-sync",
+    # WebGL on the CPU: SwiftShader through ANGLE (the only GL a headless server has).
+    "--use-angle=swiftshader",
+    "--enable-unsafe-swiftshader",
+    "--disable-renderer-backgrounding",
+    "--disable-background-timer-throttling",
+)
+
+
+@dataclass(frozen=True)
+class RenderOptions:
+    """What ``gunbu render`` was asked for."""
+
+    size: tuple[int, int] = (1280, 720)
+    camera: str = "audience"
+    fps: int = 30
+    # One VRM for everyone, or one per dancer (cycled); empty: the mannequins of scene.glb.
+    characters: tuple[Path, ...] = ()
+
+
+def parse_camera(text: str, n_dancers: int | None = None) -> str:
+    """``audience``, ``top``, ``orbit`` or ``follow:N`` (N = 1 … the number of dancers)."""
+    if text in ("audience", "top", "orbit"):
+        return text
+    if text.startswith("follow:") and text[7:].isdigit():
+        n = int(text[7:])
+        if n >= 1 and (n_dancers is None or n <= n_dancers):
+            return text
+        raise InputError(f"--camera {text}: the show has dancers 1 to {n_dancers}")
+    raise InputError(f"--camera must be audience, top, orbit or follow:N, got {text!r}")
+
+
+def parse_size(text: str) -> tuple[int, int]:
+    if text not in SIZES:
+        raise InputError(f"--size must be {' or '.join(SIZES)}, got {text!r}")
+    return SIZES[text]
+
+
+def _tools() -> tuple[str, str, Any]:
+    """ffmpeg, Chromium and Playwright, or one error line saying how to install the missing one."""
+    ffmpeg = shutil.which("ffmpeg")
+    if ffmpeg is None:
+        raise InputError("ffmpeg is not installed; install it with 'apt-get install ffmpeg' (Debian/Ubuntu)")
+    chromium = (
+        os.environ.get("GUNBU_CHROMIUM") or shutil.which("chromium") or shutil.which("chromium-browser")
+    )
+    if chromium is None or not Path(chromium).exists():
+        raise InputError(
+            "Chromium is not installed; install it with 'apt-get install chromium' (Debian/Ubuntu) "
+            "or point GUNBU_CHROMIUM at a Chromium or Chrome binary"
+        )
+    try:
+        from playwright.sync_api import sync_playwright
+    except ImportError:
+        raise InputError(
+            "rendering needs Playwright for Python; install it with \"pip install 'gunbu[video]'\""
+        ) from None
+    return ffmpeg, chromium, sync_playwright
+
+
+def _read_show(show_dir: Path) -> dict[str, Any]:
+    if not (show_dir / "show.json").is_file() or not (show_dir / "scene.glb").is_file():
+        raise InputError(
+            f"{show_dir}: not a Gunbu show folder (no show.json and scene.glb); run 'gunbu generate'"
+        )
+    try:
+        show = json.loads((show_dir / "show.json").read_text(encoding="utf-8"))
+    except (OSError, ValueError) as e:
+        raise InputError(f"{show_dir / 'show.json'}: cannot read it ({e})") from None
+    if show.get("format") != "gunbu.show/1":
+        raise InputError(f"{show_dir / 'show.json'}: not a gunbu.show/1 document")
+    return show
+
+
+def _audio_args(show_dir: Path, show: dict[str, Any]) -> list[str]:
+    """ffmpeg input options for the show's sound: show time 0 is ``offset_s`` into the recording."""
+    audio = show.get("audio")
+    if not audio or not (show_dir / str(audio.get("file", ""))).is_file():
+        return []
+    offset = float(audio.get("offset_s", 0.0))
+    shift = ["-ss", f"{offset:.4f}"] if offset >= 0 else ["-itsoffset", f"{-offset:.4f}"]
+    return [*shift, "-i", str(show_dir / str(audio["file"]))]
+
+
+def ffmpeg_command(ffmpeg: str, fps: int, n_frames: int, audio_args: Sequence[str], out: Path) -> list[str]:
+    """MJPEG frames on stdin (and the sound) → H.264 + AAC MP4, exactly ``n_frames / fps`` long."""
+    cmd = [ffmpeg, "-hide_banner", "-loglevel", "error", "-y"]
+    cmd += ["-f", "image2pipe", "-framerate", str(fps), "-c:v", "mjpeg", "-i", "-", *audio_args]
+    cmd += ["-map", "0:v:0", *X264, "-r", str(fps)]
+    if audio_args:
+        cmd += ["-map", "1:a:0", "-c:a", "aac", "-b:a", "192k"]
+    cmd += ["-t", f"{n_frames / fps:.6f}", "-movflags", "+faststart", "-f", "mp4", str(out)]
+    return cmd
+
+
+class _Bar:
+    """One progress line rewritten in place: ``[#####-----] 1200/7200 frames 14.2 fps, 7:02 left``."""
+
+    def __init__(self, progress: Progress, total: int) -> None:
+        self.progress, self.total, self.t0, self.last = progress, total, time.perf_counter(), 0.0
+        self.tty = progress.stream.isatty()
+
+    def update(self, done: int) -> None:
+        now = time.perf_counter()
+        if self.progress.quiet or (now - self.last < (0.25 if self.tty else 10.0) and done < self.total):
+            return
+        self.last = now
+        fps = done / max(now - self.t0, 1e-6)
+        left = (self.total - done) / max(fps, 1e-6)
+        filled = int(20 * done / max(self.total, 1))
+        line = (
+            f"[{'#' * filled}{'-' * (20 - filled)}] {done}/{self.total} frames {fps:.1f} fps, "
+            f"{int(left // 60)}:{int(left % 60):02d} left"
+        )
+        end = "\r" if self.tty and done < self.total else "\n"
+        self.progress.stream.write(line + end)
+        self.progress.stream.flush()
+
+
+def _frames_to_ffmpeg(page: Any, proc: subprocess.Popen[bytes], total: int, bar: _Bar) -> None:
+    """Ask the page for every frame and feed them to ffmpeg from a second thread (the two overlap)."""
+    frames: queue.Queue[list[bytes] | None] = queue.Queue(maxsize=4)
+    failure: list[BaseException] = []
+
+    def feed() -> None:
+        assert proc.stdin is not None
+        try:
+            while (batch := frames.get()) is not None:
+                for jpeg in batch:
+                    proc.stdin.write(jpeg)
+        except (BrokenPipeError, OSError) as e:
+            failure.append(e)
+            while frames.get() is not None:  # drain, so the producer never blocks
+                pass
+        finally:
+            proc.stdin.close()
+
+    writer = threading.Thread(target=feed, daemon=True)
+    writer.start()
+    try:
+        for first in range(0, total, BATCH):
+            if failure:
+                break
+            batch = page.evaluate("([a, n]) => window.__gunbuRender.frames(a, n)", [first, BATCH])
+            frames.put([base64.b64decode(b) for b in batch])
+            bar.update(min(first + BATCH, total))
+    finally:
+        frames.put(None)
+        writer.join()
+    if failure:
+        raise GunbuError(f"ffmpeg stopped taking frames ({failure[0]})")
+
+
+def _open_page(context: Any, html: Path, opts: RenderOptions) -> tuple[Any, int]:
+    page = context.new_page()
+    errors: list[str] = []
+    page.on("pageerror", lambda e: errors.append(str(e)))
+    w, h = opts.size
+    query = f"?render=1&width={w}&height={h}&fps={opts.fps}&camera={opts.camera}"
+    page.goto(html.as_uri() + query)
+    page.wait_for_function(
+        "() => window.__gunbuRender || !document.getElementById('error').classList.contains('hidden')",
+        timeout=180_000,
+    )
+    if not page.evaluate("() => !!window.__gunbuRender"):
+        message = page.evaluate("() => document.getElementById('error').textContent") or "; ".join(errors)
+        raise InputError(f"the viewer could not open the show: {message}")
+    return page, int(page.evaluate("() => window.__gunbuRender.total"))
+
+
+def render_video(
+    show_dir: str | Path, out: str | Path | None, opts: RenderOptions, progress: Progress | None = None
+) -> Path:
+    """Render SHOWDIR's show to an MP4 (default SHOWDIR/show.mp4); see the module docstring."""
+    show_dir = Path(show_dir)
+    progress = progress or Progress(quiet=True)
+    show = _read_show(show_dir)
+    out = Path(out) if out is not None else show_dir / "show.mp4"
+    if out.suffix.lower() != ".mp4":
+        raise InputError(f"{out}: the video is written as MP4; give a name ending in .mp4")
+    parse_camera(opts.camera, len(show.get("dancers", [])))
+    ffmpeg, chromium, sync_playwright = _tools()
+    out.parent.mkdir(parents=True, exist_ok=True)
+    partial = out.with_name(f".{out.stem}.rendering.mp4")
+    try:
+        with tempfile.TemporaryDirectory(prefix="gunbu-render-") as tmp:
+            html = write_viewer(
+                show_dir / "show.json", show_dir / "scene.glb", None, Path(tmp) / "render.html",
+                characters=opts.characters, n_dancers=len(show.get("dancers", [])),
+            )  # fmt: skip
+            _render(html, partial, show_dir, show, opts, (ffmpeg, chromium, sync_playwright), progress)
+        os.replace(partial, out)
+    finally:
+        partial.unlink(missing_ok=True)
+    progress.result(f"video: {out}")
+    return out
+
+
+def _render(
+    html: Path,
+    partial: Path,
+    show_dir: Path,
+    show: dict[str, Any],
+    opts: RenderOptions,
+    tools: tuple[str, str, Any],
+    progress: Progress,
+) -> None:
+    ffmpeg, chromium, sync_playwright = tools
+    w, h = opts.size
+    with sync_playwright() as pw:
+        try:
+            browser = pw.chromium.launch(executable_path=chromium, headless=True, args=list(CHROMIUM_ARGS))
+        except Exception as e:  # Playwright's own error type: the browser did not start
+            raise InputError(f"Chromium ({chromium}) did not start: {str(e).splitlines()[0]}") from None
+        try:
+            context = browser.new_context(viewport={"width": w, "height": h}, device_scale_factor=1)
+            page, total = _open_page(context, html, opts)
+            progress.info(f"rendering {total} frames at {w}x{h}, {opts.fps} fps, camera {opts.camera}")
+            cmd = ffmpeg_command(ffmpeg, opts.fps, total, _audio_args(show_dir, show), partial)
+            with subprocess.Popen(cmd, stdin=subprocess.PIPE, stderr=subprocess.PIPE) as proc:
+                try:
+                    _frames_to_ffmpeg(page, proc, total, _Bar(progress, total))
+                except BaseException:
+                    proc.kill()
+                    raise
+                err = proc.stderr.read().decode("utf-8", "replace") if proc.stderr else ""
+                if proc.wait() != 0:
+                    raise GunbuError(f"ffmpeg failed: {' '.join(err.split())[-300:] or proc.returncode}")
+        finally:
+            browser.close()
