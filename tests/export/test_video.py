@@ -80,7 +80,9 @@ def test_frames_show_the_dancers_lit_on_the_stage(show_dir: Path, tmp_path: Path
 
     out = render_video(show_dir, tmp_path / "top.mp4", RenderOptions(size=(320, 180), camera="top", fps=2))
     png = tmp_path / "frame.png"
-    subprocess.run(["ffmpeg", "-v", "error", "-ss", "10", "-i", str(out), "-frames:v", "1", str(png)], check=True)
+    subprocess.run(
+        ["ffmpeg", "-v", "error", "-ss", "10", "-i", str(out), "-frames:v", "1", str(png)], check=True
+    )
     img = Image.open(png).convert("RGB")
     assert img.size == (320, 180)
     # Not a blank or black frame: the floor, the dancers in their colours and the pools of light.

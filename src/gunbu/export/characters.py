@@ -55,16 +55,16 @@ def humanoid_bones(path: Path, doc: dict[str, Any]) -> tuple[str, dict[str, int]
     if "VRMC_vrm" in ext:
         version = "1.0"
         human = ((ext["VRMC_vrm"] or {}).get("humanoid") or {}).get("humanBones") or {}
-        bones = {str(k): v.get("node") for k, v in human.items() if isinstance(v, dict)}
+        found = {str(k): v.get("node") for k, v in human.items() if isinstance(v, dict)}
     elif "VRM" in ext:
         version = "0.x"
         human = ((ext["VRM"] or {}).get("humanoid") or {}).get("humanBones") or []
-        bones = {str(b.get("bone")): b.get("node") for b in human if isinstance(b, dict)}
+        found = {str(b.get("bone")): b.get("node") for b in human if isinstance(b, dict)}
     else:
         raise InputError(
             f"{path}: a glTF file but not a VRM (no VRMC_vrm or VRM extension); convert it to VRM first"
         )
-    bones = {k: int(v) for k, v in bones.items() if isinstance(v, int) and 0 <= v < n_nodes}
+    bones = {k: int(v) for k, v in found.items() if isinstance(v, int) and 0 <= v < n_nodes}
     missing = [b for b in REQUIRED_BONES if b not in bones]
     if missing:
         raise InputError(
