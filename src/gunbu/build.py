@@ -16,6 +16,7 @@ from gunbu.export import (
     write_glb,
     write_viewer,
 )
+from gunbu.export.vrma import write_vrma
 from gunbu.formats import is_audio
 from gunbu.lighting import LightTrack, design_lights, export_cues
 from gunbu.motion import Library
@@ -107,7 +108,7 @@ def build_show(song: Path, folder: Path, opts: ShowOptions, progress: Progress) 
     progress.step("audio: " + (audio_path.name if audio_path else "none (the viewer plays silently)"))
 
     _write_scene(plan, baked, lights, folder, files)
-    progress.step("wrote scene.glb and dancers/*.bvh")
+    progress.step("wrote scene.glb and dancers/*.bvh, *.vrma")
 
     sheet.finish()
     files["formations"] = "formations.pdf"
@@ -152,4 +153,5 @@ def _write_scene(
     (folder / "dancers").mkdir()
     for k in range(plan.n_dancers):
         write_dancer_bvh(baked, k, folder / "dancers" / f"{k + 1:02d}.bvh")
+        write_vrma(baked, k, folder / "dancers" / f"{k + 1:02d}.vrma")
     files["dancers"] = "dancers/"

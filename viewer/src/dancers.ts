@@ -4,6 +4,7 @@ import * as THREE from 'three';
 import { SimplifyModifier } from 'three/addons/modifiers/SimplifyModifier.js';
 import type { Show, XZ } from './show';
 import type { Quality } from './quality';
+import type { Wardrobe } from './characters';
 
 export interface DancerView {
   id: number;
@@ -24,11 +25,28 @@ export interface Troupe {
   chooseDetail(camera: THREE.Camera): void;
 }
 
-function numberTag(label: string, color: string): THREE.Sprite {
+/**
+ * The tag over a dancer: the number in a disc of the dancer's colour and, with `--names`, the name
+ * on a dark pill beside it (the disc stays centred over the head, the name reads to its right).
+ */
+function numberTag(label: string, color: string, name?: string): THREE.Sprite {
   const size = 128;
+  const width = name ? size * 4 : size;
   const canvas = document.createElement('canvas');
-  canvas.width = canvas.height = size;
+  canvas.width = width;
+  canvas.height = size;
   const g = canvas.getContext('2d')!;
+  if (name) {
+    g.fillStyle = 'rgba(10,10,16,0.78)';
+    g.beginPath();
+    g.roundRect(size / 2, 22, width - size / 2 - 6, size - 44, (size - 44) / 2);
+    g.fill();
+    g.fillStyle = '#ffffff';
+    g.font = 'bold 46px system-ui, sans-serif';
+    g.textAlign = 'left';
+    g.textBaseline = 'middle';
+    g.fillText(name, size + 10, size / 2 + 2, width - size - 30);
+  }
   g.beginPath();
   g.arc(size / 2, size / 2, size / 2 - 6, 0, Math.PI * 2);
   g.fillStyle = color;
@@ -46,7 +64,8 @@ function numberTag(label: string, color: string): THREE.Sprite {
   const texture = new THREE.CanvasTexture(canvas);
   texture.colorSpace = THREE.SRGBColorSpace;
   const sprite = new THREE.Sprite(new THREE.SpriteMaterial({ map: texture, depthTest: false, fog: false }));
-  sprite.scale.set(0.42, 0.42, 1);
+  sprite.scale.set(0.42 * (width / size), 0.42, 1);
+  sprite.center.set(size / 2 / width, 0.5);
   sprite.renderOrder = 10;
   return sprite;
 }
@@ -147,20 +166,29 @@ export function createTroupe(
   show: Show,
   gltf: { scene: THREE.Group; animations: THREE.AnimationClip[] } | null,
   quality: Quality,
+  wardrobe: Wardrobe | null = null,
 ): Troupe {
   const dancers: DancerView[] = [];
   const standIns: THREE.Object3D[] = [];
-  for (const d of show.dancers) {
+  // How far above the hips the tag floats: 1 m on the mannequin, scaled with an avatar's height.
+  const tagAbove: number[] = [];
+  for (const [i, d] of show.dancers.entries()) {
     let anchor: THREE.Object3D | undefined;
     let body = gltf?.scene.getObjectByName(d.node);
     if (body) anchor = hipsOf(body, d.node) ?? body;
+    const avatar = wardrobe?.dressed[i];
+    tagAbove.push(avatar ? avatar.scale : 1.0);
+    if (body && avatar) {
+      anchor = avatar.anchor;
+      body = avatar.vrm.scene;
+    }
     if (!body || !anchor) {
       body = standIn(d.color);
       scene.add(body);
       standIns.push(body);
       anchor = body;
     }
-    const tag = numberTag(d.label, d.color);
+    const tag = numberTag(d.label, d.color, d.name);
     scene.add(tag);
     dancers.push({ id: d.id, label: d.label, color: d.color, anchor, tag, materials: ownMaterials(body, quality.pbr) });
   }
@@ -178,6 +206,7 @@ export function createTroupe(
 
   const world = new THREE.Vector3();
   const eye = new THREE.Vector3();
+  let lastS = 0;
   const bodies = dancers.map((d) => {
     const meshes: THREE.Mesh[] = [];
     const node = gltf?.scene.getObjectByName(show.dancers[dancers.indexOf(d)].node);
@@ -207,15 +236,18 @@ export function createTroupe(
         action.time = Math.min(Math.max(tS, 0), action.getClip().duration - 1e-4);
         mixer.update(0);
       }
+      // Spring bones (hair, skirts) move on by the time since the last frame; a seek is one step.
+      wardrobe?.update(Math.min(Math.max(tS - lastS, 0), 0.1));
+      lastS = tS;
       if (standIns.length > 0) {
         const xz = planned();
         standIns.forEach((body, i) => body.position.set(xz[i][0], 0, xz[i][1]));
       }
-      for (const d of dancers) {
+      for (const [i, d] of dancers.entries()) {
         d.anchor.updateWorldMatrix(true, false);
         d.anchor.getWorldPosition(world);
         // Standing hips are about 1 m up; the tag floats above the head.
-        const headTop = standIns.length > 0 ? 2.0 : world.y + 1.0;
+        const headTop = standIns.length > 0 ? 2.0 : world.y + tagAbove[i];
         d.tag.position.set(world.x, headTop, world.z);
       }
     },

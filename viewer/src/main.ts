@@ -5,6 +5,7 @@ import './style.css';
 import { readEmbedded, type Show } from './show';
 import { createTheatre, addHouseLights, addStageDressing } from './stage';
 import { createTroupe, simplifyBodies } from './dancers';
+import { dressDancers, readCharacters, type Wardrobe } from './characters';
 import { createRig, prepareSpots } from './lights';
 import { createCameraRig } from './cameras';
 import { AudioClock, FreeClock, type ShowClock } from './clock';
@@ -23,6 +24,8 @@ declare global {
     __gunbuViewer?: { ready: boolean; time(): number; clock: ShowClock; show: Show };
     __gunbuBench?: BenchResult;
     __gunbuRender?: RenderApi;
+    /** Per dancer: the VRM version and hips scale of the avatar worn, or null (the mannequin). */
+    __gunbuCharacters?: ({ version: string; scale: number } | null)[];
   }
 }
 
@@ -97,7 +100,18 @@ async function init(): Promise<void> {
   if (gltf && quality.level === 'low') {
     await simplifyBodies(gltf.scene, show, quality.lodKeep);
   }
-  const troupe = createTroupe(scene, show, gltf, quality);
+  let wardrobe: Wardrobe | null = null;
+  const characters = readCharacters(document);
+  if (gltf && characters) {
+    try {
+      wardrobe = await dressDancers(scene, show.dancers.map((d) => gltf!.scene.getObjectByName(d.node)), characters);
+    } catch (e) {
+      fail(`A character could not be loaded: ${(e as Error).message}`);
+      return;
+    }
+    window.__gunbuCharacters = wardrobe.dressed.map((d) => (d ? { version: d.version, scale: d.scale } : null));
+  }
+  const troupe = createTroupe(scene, show, gltf, quality, wardrobe);
 
   const rig = createRig(scene, show, gltf?.scene ?? null, quality, troupe.dancers, pools);
 

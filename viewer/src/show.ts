@@ -22,7 +22,7 @@ export interface Music {
   intensity?: number[];
 }
 
-export interface Dancer { id: number; label: string; color: string; node: string; bvh?: string }
+export interface Dancer { id: number; label: string; color: string; node: string; bvh?: string; name?: string }
 export type XZ = [number, number];
 export interface Formation { start_count: number; end_count: number; shape: string; name?: string; positions: XZ[] }
 export interface Transition {
