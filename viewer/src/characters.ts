@@ -29,6 +29,8 @@ export interface Wardrobe {
   dressed: (Dressed | undefined)[];
   /** Pose every avatar like its mannequin (call after the mannequins were posed). */
   update(dtS: number): void;
+  /** World positions of a bone on dancer k's mannequin and avatar (for the tests), or null. */
+  probe(k: number, bone: string): { mannequin: number[]; avatar: number[] } | null;
 }
 
 /** The characters the exporter put into the page (script#gunbu-characters), or null. */
@@ -82,6 +84,7 @@ export async function dressDancers(
   files: CharacterFiles,
 ): Promise<Wardrobe> {
   const dressed: (Dressed | undefined)[] = [];
+  const sources: (Map<string, THREE.Object3D> | undefined)[] = [];
   const links: { vrm: VRM; pairs: [THREE.Object3D, THREE.Object3D][]; hips: [THREE.Object3D, THREE.Object3D]; scale: number; flip: boolean }[] = [];
   for (let k = 0; k < bodies.length; k++) {
     const body = bodies[k];
@@ -89,11 +92,13 @@ export async function dressDancers(
     const bytes = file ? decodeBase64(file.base64) : null;
     if (!body || !file || !bytes) {
       dressed.push(undefined);
+      sources.push(undefined);
       continue;
     }
     // One parse per dancer: a VRM's humanoid, spring bones and expressions are not shared.
     const vrm = await loadVrm(bytes.buffer, file.name);
     const source = mannequinBones(body);
+    sources.push(source);
     const hipsTarget = vrm.humanoid.getNormalizedBoneNode('hips');
     const hipsSource = source.get('hips');
     if (!hipsTarget || !hipsSource) throw new Error(`${file.name} has no humanoid hips`);
@@ -127,6 +132,13 @@ export async function dressDancers(
         hips[1].position.set(sx * p.x, p.y * scale, sx * p.z);
         vrm.update(dtS);
       }
+    },
+    probe(k, bone) {
+      const from = sources[k]?.get(bone);
+      const to = dressed[k]?.vrm.humanoid.getRawBoneNode(bone as VRMHumanBoneName);
+      if (!from || !to) return null;
+      const at = (o: THREE.Object3D) => o.getWorldPosition(new THREE.Vector3()).toArray();
+      return { mannequin: at(from), avatar: at(to) };
     },
   };
 }

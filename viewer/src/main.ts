@@ -24,8 +24,8 @@ declare global {
     __gunbuViewer?: { ready: boolean; time(): number; clock: ShowClock; show: Show };
     __gunbuBench?: BenchResult;
     __gunbuRender?: RenderApi;
-    /** Per dancer: the VRM version and hips scale of the avatar worn, or null (the mannequin). */
-    __gunbuCharacters?: ({ version: string; scale: number } | null)[];
+    /** worn: per dancer the VRM version and hips scale of the avatar, or null (the mannequin). */
+    __gunbuCharacters?: { worn: ({ version: string; scale: number } | null)[]; probe: Wardrobe['probe'] };
   }
 }
 
@@ -109,7 +109,10 @@ async function init(): Promise<void> {
       fail(`A character could not be loaded: ${(e as Error).message}`);
       return;
     }
-    window.__gunbuCharacters = wardrobe.dressed.map((d) => (d ? { version: d.version, scale: d.scale } : null));
+    window.__gunbuCharacters = {
+      worn: wardrobe.dressed.map((d) => (d ? { version: d.version, scale: d.scale } : null)),
+      probe: wardrobe.probe,
+    };
   }
   const troupe = createTroupe(scene, show, gltf, quality, wardrobe);
 
