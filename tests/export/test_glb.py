@@ -183,7 +183,7 @@ def test_three_js_gltf_loader_parses_the_scene(glb3) -> None:
     )
     assert res.returncode == 0, res.stderr[-500:]
     info = json.loads(res.stdout.strip().splitlines()[-1])
-    assert info["skinned"] == 6  # body + badge primitive per dancer
+    assert info["skinned"] == 9  # body, badge and accent (visor, gloves, shoes) primitives per dancer
     assert [a["name"] for a in info["animations"]] == ["show"]
     assert abs(info["animations"][0]["duration"] - baked.times_s[-1]) < 1e-3
     # three.js makes repeated names unique (hips, hips_1, …); the dancers' nodes keep their ids.

@@ -230,6 +230,9 @@ class _SharedMannequin:
             WEIGHTS_0=buf.accessor(weights, g.VEC4, g.ARRAY_BUFFER),
         )
         self.body_indices = buf.accessor(m.indices, g.SCALAR, g.ELEMENT_ARRAY_BUFFER)
+        # Visor, gloves and shoes: the body's vertices, their own triangles, one light material.
+        self.accent_indices = buf.accessor(m.accent_indices, g.SCALAR, g.ELEMENT_ARRAY_BUFFER)
+        self.accent_material = _material(buf.gltf, "mannequin_accent", mannequin_data()["accent"]["color"])
         bj, bw = _rigid_skin(m.badge_joint, len(m.badge_positions))
         self.badge = g.Attributes(
             POSITION=buf.accessor(m.badge_positions, g.VEC3, g.ARRAY_BUFFER, with_bounds=True),
@@ -292,6 +295,9 @@ def _add_dancer(
             primitives=[
                 g.Primitive(attributes=shared.body, indices=shared.body_indices, material=body_mat),
                 g.Primitive(attributes=shared.badge, indices=shared.badge_indices, material=badge_mat),
+                g.Primitive(
+                    attributes=shared.body, indices=shared.accent_indices, material=shared.accent_material
+                ),
             ],
         )
     )

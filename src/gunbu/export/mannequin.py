@@ -3,7 +3,9 @@
 Each bone gets a tapered capsule (two hemispheres joined by a cone) between two points of the rest
 pose, skinned rigidly to that bone, so the figure reads clearly from the back of a hall and costs a
 few thousand vertices shared by every dancer. A square badge on the chest and one on the back carry
-the dancer's number (textured per dancer, see :mod:`gunbu.export.badges`).
+the dancer's number (textured per dancer, see :mod:`gunbu.export.badges`). The segments marked
+``"part": "accent"`` (a visor across the eyes, gloves, shoes) are drawn in one light colour on every
+dancer, so the face direction, the hands and the footwork read at a distance.
 """
 
 from __future__ import annotations
@@ -25,7 +27,8 @@ class MannequinMesh:
     positions: np.ndarray  # (V, 3)
     normals: np.ndarray  # (V, 3)
     joints: np.ndarray  # (V,) the one bone each vertex follows
-    indices: np.ndarray  # (I,) triangles, counter-clockwise seen from outside
+    indices: np.ndarray  # (I,) triangles of the body (the dancer's colour), counter-clockwise from outside
+    accent_indices: np.ndarray  # (A,) triangles of the accent segments (visor, gloves, shoes)
     badge_positions: np.ndarray  # (8, 3): chest quad then back quad
     badge_normals: np.ndarray
     badge_uvs: np.ndarray  # (8, 2)
@@ -124,7 +127,8 @@ def build_mannequin(skeleton: Skeleton) -> MannequinMesh:
     data = mannequin_data()
     rest = rest_joint_positions(skeleton)
     rings, around = int(data["rings_per_cap"]), int(data["segments_around"])
-    verts, norms, joints, faces = [], [], [], []
+    verts, norms, joints = [], [], []
+    faces: dict[bool, list[np.ndarray]] = {False: [], True: []}  # by "is an accent segment"
     offset = 0
     for seg in data["segments"]:
         try:
@@ -138,7 +142,7 @@ def build_mannequin(skeleton: Skeleton) -> MannequinMesh:
         verts.append(v)
         norms.append(n)
         joints.append(np.full(len(v), j))
-        faces.append(f + offset)
+        faces[seg.get("part") == "accent"].append(f + offset)
         offset += len(v)
     if offset > 65535:
         raise DataError("gunbu/data/export/mannequin.json: the mannequin needs more than 65535 vertices")
@@ -147,7 +151,8 @@ def build_mannequin(skeleton: Skeleton) -> MannequinMesh:
         positions=np.concatenate(verts).astype(np.float32),
         normals=np.concatenate(norms).astype(np.float32),
         joints=np.concatenate(joints).astype(np.uint8),
-        indices=np.concatenate(faces).reshape(-1).astype(np.uint16),
+        indices=np.concatenate(faces[False]).reshape(-1).astype(np.uint16),
+        accent_indices=np.concatenate(faces[True] or [np.zeros((0, 3), int)]).reshape(-1).astype(np.uint16),
         badge_positions=bp.astype(np.float32),
         badge_normals=bn.astype(np.float32),
         badge_uvs=buv.astype(np.float32),
