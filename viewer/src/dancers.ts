@@ -31,21 +31,26 @@ export interface Troupe {
  */
 function numberTag(label: string, color: string, name?: string): THREE.Sprite {
   const size = 128;
-  const width = name ? size * 4 : size;
+  const font = 'bold 46px system-ui, sans-serif';
   const canvas = document.createElement('canvas');
+  let g = canvas.getContext('2d')!;
+  g.font = font;
+  // The pill fits the name (at most three discs long), so a short name leaves no empty band.
+  const textW = name ? Math.min(Math.ceil(g.measureText(name).width), size * 3) : 0;
+  const width = name ? size + 10 + textW + 34 : size;
   canvas.width = width;
   canvas.height = size;
-  const g = canvas.getContext('2d')!;
+  g = canvas.getContext('2d')!;
   if (name) {
     g.fillStyle = 'rgba(10,10,16,0.78)';
     g.beginPath();
-    g.roundRect(size / 2, 22, width - size / 2 - 6, size - 44, (size - 44) / 2);
+    g.roundRect(size / 2, 22, width - size / 2 - 4, size - 44, (size - 44) / 2);
     g.fill();
     g.fillStyle = '#ffffff';
-    g.font = 'bold 46px system-ui, sans-serif';
+    g.font = font;
     g.textAlign = 'left';
     g.textBaseline = 'middle';
-    g.fillText(name, size + 10, size / 2 + 2, width - size - 30);
+    g.fillText(name, size + 10, size / 2 + 2, textW);
   }
   g.beginPath();
   g.arc(size / 2, size / 2, size / 2 - 6, 0, Math.PI * 2);
