@@ -96,7 +96,7 @@ def test_a_failed_render_leaves_no_video(
     if _can_render():
         pytest.skip(_can_render() or "")
 
-    def broken(page, proc, total, bar) -> None:
+    def broken(page, proc, frames_wanted, bar) -> None:
         assert proc.stdin is not None
         proc.stdin.write(b"\xff\xd8 not a jpeg")
         raise GunbuError("the browser stopped")

@@ -62,6 +62,9 @@ class RenderOptions:
     fps: int = 30
     # One VRM for everyone, or one per dancer (cycled); empty: the mannequins of scene.glb.
     characters: tuple[Path, ...] = ()
+    # A part of the show only (benchmarks): from start_s, length_s seconds long (None: to the end).
+    start_s: float = 0.0
+    length_s: float | None = None
 
 
 def parse_camera(text: str, n_dancers: int | None = None) -> str:
@@ -118,12 +121,12 @@ def _read_show(show_dir: Path) -> dict[str, Any]:
     return show
 
 
-def _audio_args(show_dir: Path, show: dict[str, Any]) -> list[str]:
+def _audio_args(show_dir: Path, show: dict[str, Any], start_s: float = 0.0) -> list[str]:
     """ffmpeg input options for the show's sound: show time 0 is ``offset_s`` into the recording."""
     audio = show.get("audio")
     if not audio or not (show_dir / str(audio.get("file", ""))).is_file():
         return []
-    offset = float(audio.get("offset_s", 0.0))
+    offset = float(audio.get("offset_s", 0.0)) + start_s
     shift = ["-ss", f"{offset:.4f}"] if offset >= 0 else ["-itsoffset", f"{-offset:.4f}"]
     return [*shift, "-i", str(show_dir / str(audio["file"]))]
 
@@ -163,7 +166,7 @@ class _Bar:
         self.progress.stream.flush()
 
 
-def _frames_to_ffmpeg(page: Any, proc: subprocess.Popen[bytes], total: int, bar: _Bar) -> None:
+def _frames_to_ffmpeg(page: Any, proc: subprocess.Popen[bytes], frames_wanted: range, bar: _Bar) -> None:
     """Ask the page for every frame and feed them to ffmpeg from a second thread (the two overlap)."""
     frames: queue.Queue[list[bytes] | None] = queue.Queue(maxsize=4)
     failure: list[BaseException] = []
@@ -184,12 +187,13 @@ def _frames_to_ffmpeg(page: Any, proc: subprocess.Popen[bytes], total: int, bar:
     writer = threading.Thread(target=feed, daemon=True)
     writer.start()
     try:
-        for first in range(0, total, BATCH):
+        for first in frames_wanted[::BATCH]:
             if failure:
                 break
-            batch = page.evaluate("([a, n]) => window.__gunbuRender.frames(a, n)", [first, BATCH])
+            n = min(BATCH, frames_wanted.stop - first)
+            batch = page.evaluate("([a, n]) => window.__gunbuRender.frames(a, n)", [first, n])
             frames.put([base64.b64decode(b) for b in batch])
-            bar.update(min(first + BATCH, total))
+            bar.update(first + n - frames_wanted.start)
     finally:
         frames.put(None)
         writer.join()
@@ -261,11 +265,16 @@ def _render(
         try:
             context = browser.new_context(viewport={"width": w, "height": h}, device_scale_factor=1)
             page, total = _open_page(context, html, opts)
-            progress.info(f"rendering {total} frames at {w}x{h}, {opts.fps} fps, camera {opts.camera}")
-            cmd = ffmpeg_command(ffmpeg, opts.fps, total, _audio_args(show_dir, show), partial)
+            first = min(int(round(opts.start_s * opts.fps)), total - 1)
+            wanted = range(
+                first, total if opts.length_s is None else min(total, first + int(opts.length_s * opts.fps))
+            )
+            progress.info(f"rendering {len(wanted)} frames at {w}x{h}, {opts.fps} fps, camera {opts.camera}")
+            audio = _audio_args(show_dir, show, first / opts.fps)
+            cmd = ffmpeg_command(ffmpeg, opts.fps, len(wanted), audio, partial)
             with subprocess.Popen(cmd, stdin=subprocess.PIPE, stderr=subprocess.PIPE) as proc:
                 try:
-                    _frames_to_ffmpeg(page, proc, total, _Bar(progress, total))
+                    _frames_to_ffmpeg(page, proc, wanted, _Bar(progress, len(wanted)))
                 except BaseException:
                     proc.kill()
                     raise

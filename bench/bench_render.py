@@ -1,0 +1,135 @@
+"""Benchmark of the creators' outputs (issue 15): ``gunbu render`` speed at 720p and 1080p, and the
+sizes and times of the exports for a 7-dancer show of the built-in 3-minute demo song.
+
+    .venv/bin/python bench/bench_render.py                 # prints the '## Render' section
+    .venv/bin/python bench/bench_render.py --seconds 20    # render a longer part of the show
+
+The show (``gunbu demo --dancers 7``) is generated once into out/bench-render. The render of a part
+of it (from the first chorus, where every dancer dances and the beams move) runs in a child process
+under ``/usr/bin/time``, so its CPU time counts Chromium (SwiftShader, all its processes) and ffmpeg;
+the frame rate is wall-clock and depends on how busy the machine is, the CPU time per frame much less.
+Target (issue 15): a 4-minute 720p30 show renders in at most twice the song's length, 15 frames a second.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import re
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+REPO = Path(__file__).resolve().parents[1]
+SHOW_DIR = REPO / "out" / "bench-render"
+GUNBU = REPO / ".venv" / "bin" / "gunbu"
+TARGET_FPS = 15.0
+
+
+def log(text: str) -> None:
+    sys.stderr.write(text + "\n")
+    sys.stderr.flush()
+
+
+def ensure_show() -> dict:
+    """The generation's step times (from --verbose), kept beside the show from its first run."""
+    steps = SHOW_DIR.parent / "bench-render-steps.json"
+    if (SHOW_DIR / "dancers" / "07.vrma").exists() and steps.exists():
+        return json.loads(steps.read_text())
+    log("bench_render: generating the 7-dancer demo show into out/bench-render …")
+    t0 = time.perf_counter()
+    cmd = [str(GUNBU), "--verbose", "demo", "--dancers", "7", "--out", str(SHOW_DIR), "--force"]
+    res = subprocess.run(cmd, check=True, cwd=REPO, capture_output=True, text=True)
+    found = dict(re.findall(r"\] \d+/\d+ (.+?) \(([\d.]+) s\)", res.stderr))
+    doc = {"total_s": time.perf_counter() - t0, "steps": {k: float(v) for k, v in found.items()}}
+    steps.write_text(json.dumps(doc))
+    return doc
+
+
+def chorus_start_s() -> float:
+    show = json.loads((SHOW_DIR / "show.json").read_text())
+    sections = show["music"]["sections"]
+    return next((s["start_s"] for s in sections if s["label"] == "chorus"), sections[-1]["start_s"])
+
+
+def timed_render(size: tuple[int, int], start_s: float, seconds: float) -> dict:
+    """Render a part of the show in a child process under /usr/bin/time -v."""
+    code = (
+        "from gunbu.export.video import RenderOptions, render_video; "
+        f"render_video({str(SHOW_DIR)!r}, {str(SHOW_DIR / 'bench.mp4')!r}, "
+        f"RenderOptions(size={size!r}, start_s={start_s}, length_s={seconds}))"
+    )
+    cmd = ["/usr/bin/time", "-v", str(REPO / ".venv" / "bin" / "python"), "-c", code]
+    t0 = time.perf_counter()
+    res = subprocess.run(cmd, capture_output=True, text=True, timeout=1200, check=True)
+    wall = time.perf_counter() - t0
+    cpu = sum(float(m) for m in re.findall(r"(?:User|System) time \(seconds\): ([\d.]+)", res.stderr))
+    frames = int(round(seconds * 30))
+    return {"wall_s": wall, "cpu_s": cpu, "frames": frames, "fps": frames / wall}
+
+
+def export_sizes() -> list[tuple[str, str]]:
+    def mb(paths: list[Path]) -> str:
+        return f"{sum(p.stat().st_size for p in paths) / 1e6:.1f} MB"
+
+    d = SHOW_DIR / "dancers"
+    return [
+        ("scene.glb", mb([SHOW_DIR / "scene.glb"])),
+        ("show.html", mb([SHOW_DIR / "show.html"])),
+        ("dancers/*.bvh (7)", mb(sorted(d.glob("*.bvh")))),
+        ("dancers/*.vrma (7)", mb(sorted(d.glob("*.vrma")))),
+    ]
+
+
+def main() -> int:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--seconds", type=float, default=8.0, help="seconds of video rendered per size")
+    args = ap.parse_args()
+    print("## Render\n")
+    try:
+        generated = ensure_show()
+        start = chorus_start_s()
+        load0 = os.getloadavg()[0]
+        runs = {size: timed_render(size, start, args.seconds) for size in ((1280, 720), (1920, 1080))}
+        load1 = os.getloadavg()[0]
+    except (subprocess.CalledProcessError, subprocess.TimeoutExpired, FileNotFoundError) as e:
+        print(f"_Not measured: {e}_")
+        return 0
+    duration = json.loads((SHOW_DIR / "show.json").read_text())["duration_s"]
+    print(
+        f"Command: `.venv/bin/python bench/bench_render.py --seconds {args.seconds:g}`. Show: built-in demo "
+        f"song `long` ({duration:.0f} s), 7 dancers, 10 spots; {args.seconds:g} s of video from the first "
+        f"chorus at 30 fps, H.264 + AAC; {os.cpu_count()} cores, 1-minute load average {load0:.1f} at the "
+        f"start and {load1:.1f} at the end (other jobs share the machine).\n"
+    )
+    print(
+        "| size | frames/s (wall) | CPU ms per frame (Chromium + ffmpeg + Python) | 4-min 720p30 projected | target |"
+    )
+    print("|---|---:|---:|---:|---|")
+    for (w, h), r in runs.items():
+        projected = 240 * 30 / r["fps"]
+        target = (
+            f"≤ 480 s ({TARGET_FPS:.0f} fps): {'met' if r['fps'] >= TARGET_FPS else 'not met'}"
+            if h == 720
+            else ""
+        )
+        print(
+            f"| {w}×{h} | {r['fps']:.1f} | {1000 * r['cpu_s'] / r['frames']:.0f} | "
+            f"{projected:.0f} s | {target} |"
+        )
+    export_s = next((v for k, v in generated["steps"].items() if "vrma" in k), float("nan"))
+    print(
+        f"\nExports of this show: the whole generation took {generated['total_s']:.0f} s, of which "
+        f"{export_s:.1f} s wrote scene.glb and the 7 dancers' BVH and VRMA files (`--verbose` step times).\n"
+    )
+    print("| file | size |")
+    print("|---|---:|")
+    for name, size in export_sizes():
+        print(f"| {name} | {size} |")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
