@@ -151,3 +151,27 @@ def test_the_sound_starts_where_the_show_starts_and_is_cut_to_the_frames(tmp_pat
     late = video._audio_args(tmp_path, {"audio": {"file": "audio.mp3", "offset_s": -0.5}})
     assert late[:2] == ["-itsoffset", "0.5000"]
     assert video._audio_args(tmp_path, {"audio": None}) == []
+
+
+def test_generate_with_video_renders_show_mp4_into_the_show_folder(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    calls = []
+    monkeypatch.setattr(video, "render_video", lambda *a: calls.append(a))
+    out = tmp_path / "show"
+    args = [
+        "--quiet",
+        "demo",
+        "--song",
+        "paper1",
+        "--dancers",
+        "2",
+        "--no-audio",
+        "--video",
+        "--out",
+        str(out),
+    ]
+    assert main(args) == 0
+    (show_dir, mp4, opts, _progress) = calls[0]
+    assert Path(show_dir) == out and Path(mp4) == out / "show.mp4" and (out / "show.json").is_file()
+    assert opts == RenderOptions(size=(1280, 720), camera="audience", fps=30)
