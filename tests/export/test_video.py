@@ -96,7 +96,7 @@ def test_a_failed_render_leaves_no_video(
     if _can_render():
         pytest.skip(_can_render() or "")
 
-    def broken(page, proc, frames_wanted, bar) -> None:
+    def broken(pages, proc, frames_wanted, bar) -> None:
         assert proc.stdin is not None
         proc.stdin.write(b"\xff\xd8 not a jpeg")
         raise GunbuError("the browser stopped")
@@ -175,3 +175,27 @@ def test_generate_with_video_renders_show_mp4_into_the_show_folder(
     (show_dir, mp4, opts, _progress) = calls[0]
     assert Path(show_dir) == out and Path(mp4) == out / "show.mp4" and (out / "show.json").is_file()
     assert opts == RenderOptions(size=(1280, 720), camera="audience", fps=30)
+
+
+@pytest.mark.browser
+@needs_render
+def test_two_browsers_taking_turns_give_the_same_frames_as_one(show_dir: Path, tmp_path: Path) -> None:
+    """The follow camera is smoothed frame to frame: a page that skips frames still poses them."""
+    import numpy as np
+
+    def frames(workers: int) -> np.ndarray:
+        opts = RenderOptions(
+            size=(320, 180), camera="follow:1", fps=10, start_s=4, length_s=2.5, workers=workers
+        )
+        out = render_video(show_dir, tmp_path / f"w{workers}.mp4", opts)
+        raw = subprocess.run(
+            ["ffmpeg", "-v", "error", "-i", str(out), "-f", "rawvideo", "-pix_fmt", "gray", "-"],
+            capture_output=True,
+            check=True,
+        ).stdout
+        return np.frombuffer(raw, np.uint8).reshape(-1, 180, 320).astype(float)
+
+    one, two = frames(1), frames(2)
+    assert one.shape == two.shape == (25, 180, 320)
+    assert np.abs(one - two).mean() < 1.0  # the same pictures, up to the encoder
+    assert np.abs(one[0] - one[-1]).mean() > 1.0  # and they do change over the 2.5 s

@@ -136,11 +136,12 @@ async function init(): Promise<void> {
   if (render) {
     // A video: no page furniture, no clock of its own; the renderer outside steps the show time.
     if (render.camera !== 'orbit') cameras.set(render.camera, render.follow);
-    const draw = (tS: number, dtS: number) => {
+    const draw = (tS: number, dtS: number, drawIt: boolean) => {
       troupe.setTime(tS, () => positionsAt(show, countAt(show.music.counts_s, tS)));
-      rig.update(renderer, tS, render.camera === 'top' ? 0 : 1);
       if (render.camera === 'orbit') placeTurntable(camera, show, tS);
       else cameras.update(dtS);
+      if (!drawIt) return;
+      rig.update(renderer, tS, render.camera === 'top' ? 0 : 1);
       troupe.chooseDetail(camera);
       renderer.render(scene, camera);
     };

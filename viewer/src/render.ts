@@ -22,7 +22,11 @@ export interface RenderApi {
   /** Frames in the whole show at this fps. */
   total: number;
   fps: number;
-  /** JPEG frames first … first+count−1, base64 without the data: prefix. */
+  /**
+   * JPEG frames first … first+count−1, base64 without the data: prefix. Frames skipped since the
+   * last call are posed without drawing, so the follow camera and spring bones move on as if every
+   * frame had been drawn (`gunbu render` splits the frames among several pages).
+   */
   frames(first: number, count: number): Promise<string[]>;
 }
 
@@ -68,12 +72,15 @@ function blobToBase64(blob: Blob): Promise<string> {
   });
 }
 
-/** The render API over `draw(tS, dtS)`, which poses and renders one frame onto `canvas`. */
+/**
+ * The render API over `draw(tS, dtS, render)`, which poses one frame and, when `render`, draws it
+ * onto `canvas`.
+ */
 export function createRenderApi(
   options: RenderOptions,
   durationS: number,
   canvas: HTMLCanvasElement,
-  draw: (tS: number, dtS: number) => void,
+  draw: (tS: number, dtS: number, render: boolean) => void,
 ): RenderApi {
   const total = frameCount(durationS, options.fps);
   const grab = (): Promise<Blob> =>
@@ -81,14 +88,20 @@ export function createRenderApi(
       // toBlob copies the drawing buffer now, in this task, before the browser may clear it.
       canvas.toBlob((b) => (b ? resolve(b) : reject(new Error('the canvas gave no frame'))), 'image/jpeg', options.jpegQuality);
     });
+  let next = 0;
   return {
     total,
     fps: options.fps,
     async frames(first, count) {
+      const dtS = 1 / options.fps;
+      // Pose the skipped frames (cheap: no drawing) only when going forward a little way.
+      if (first < next || first - next > 10 * options.fps) next = first;
+      for (; next < first; next++) draw(next * dtS, dtS, false);
       const out: Promise<string>[] = [];
       for (let i = first; i < Math.min(first + count, total); i++) {
-        draw(i / options.fps, 1 / options.fps);
+        draw(i * dtS, dtS, true);
         out.push(grab().then(blobToBase64));
+        next = i + 1;
       }
       return Promise.all(out);
     },

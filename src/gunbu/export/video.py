@@ -65,6 +65,9 @@ class RenderOptions:
     # A part of the show only (benchmarks): from start_s, length_s seconds long (None: to the end).
     start_s: float = 0.0
     length_s: float | None = None
+    # Browsers rendering in turn, batch by batch, each with its own software GL process (for machines
+    # with cores to spare: on the busy 2-core machine two were no faster than one).
+    workers: int = 1
 
 
 def parse_camera(text: str, n_dancers: int | None = None) -> str:
@@ -166,8 +169,17 @@ class _Bar:
         self.progress.stream.flush()
 
 
-def _frames_to_ffmpeg(page: Any, proc: subprocess.Popen[bytes], frames_wanted: range, bar: _Bar) -> None:
-    """Ask the page for every frame and feed them to ffmpeg from a second thread (the two overlap)."""
+# Start a batch in the page without waiting for it (so several pages render at once) …
+KICK = "([a, n]) => { window.__gunbuJob = new Promise((r) => setTimeout(() => r(window.__gunbuRender.frames(a, n)), 0)); }"
+# … and collect it.
+COLLECT = "() => window.__gunbuJob"
+
+
+def _frames_to_ffmpeg(
+    pages: Sequence[Any], proc: subprocess.Popen[bytes], frames_wanted: range, bar: _Bar
+) -> None:
+    """Ask the pages for every frame, in turn by batches, and feed them in order to ffmpeg from a
+    second thread (the browsers, the encoder and this process work at the same time)."""
     frames: queue.Queue[list[bytes] | None] = queue.Queue(maxsize=4)
     failure: list[BaseException] = []
 
@@ -186,14 +198,20 @@ def _frames_to_ffmpeg(page: Any, proc: subprocess.Popen[bytes], frames_wanted: r
 
     writer = threading.Thread(target=feed, daemon=True)
     writer.start()
+    starts = frames_wanted[::BATCH]
     try:
-        for first in frames_wanted[::BATCH]:
+        for group in range(0, len(starts), len(pages)):
             if failure:
                 break
-            n = min(BATCH, frames_wanted.stop - first)
-            batch = page.evaluate("([a, n]) => window.__gunbuRender.frames(a, n)", [first, n])
-            frames.put([base64.b64decode(b) for b in batch])
-            bar.update(first + n - frames_wanted.start)
+            batches = [
+                (p, a, min(BATCH, frames_wanted.stop - a))
+                for p, a in zip(pages, starts[group:], strict=False)
+            ]
+            for page, a, n in batches:
+                page.evaluate(KICK, [a, n])
+            for page, a, n in batches:
+                frames.put([base64.b64decode(b) for b in page.evaluate(COLLECT)])
+                bar.update(a + n - frames_wanted.start)
     finally:
         frames.put(None)
         writer.join()
@@ -258,13 +276,21 @@ def _render(
     ffmpeg, chromium, sync_playwright = tools
     w, h = opts.size
     with sync_playwright() as pw:
+        browsers: list[Any] = []
         try:
-            browser = pw.chromium.launch(executable_path=chromium, headless=True, args=list(CHROMIUM_ARGS))
-        except Exception as e:  # Playwright's own error type: the browser did not start
-            raise InputError(f"Chromium ({chromium}) did not start: {str(e).splitlines()[0]}") from None
-        try:
-            context = browser.new_context(viewport={"width": w, "height": h}, device_scale_factor=1)
-            page, total = _open_page(context, html, opts)
+            pages = []
+            for _ in range(max(1, opts.workers)):
+                try:
+                    browsers.append(
+                        pw.chromium.launch(executable_path=chromium, headless=True, args=list(CHROMIUM_ARGS))
+                    )
+                except Exception as e:  # Playwright's own error type: the browser did not start
+                    raise InputError(
+                        f"Chromium ({chromium}) did not start: {str(e).splitlines()[0]}"
+                    ) from None
+                context = browsers[-1].new_context(viewport={"width": w, "height": h}, device_scale_factor=1)
+                page, total = _open_page(context, html, opts)
+                pages.append(page)
             first = min(int(round(opts.start_s * opts.fps)), total - 1)
             wanted = range(
                 first, total if opts.length_s is None else min(total, first + int(opts.length_s * opts.fps))
@@ -274,7 +300,7 @@ def _render(
             cmd = ffmpeg_command(ffmpeg, opts.fps, len(wanted), audio, partial)
             with subprocess.Popen(cmd, stdin=subprocess.PIPE, stderr=subprocess.PIPE) as proc:
                 try:
-                    _frames_to_ffmpeg(page, proc, wanted, _Bar(progress, len(wanted)))
+                    _frames_to_ffmpeg(pages, proc, wanted, _Bar(progress, len(wanted)))
                 except BaseException:
                     proc.kill()
                     raise
@@ -282,4 +308,5 @@ def _render(
                 if proc.wait() != 0:
                     raise GunbuError(f"ffmpeg failed: {' '.join(err.split())[-300:] or proc.returncode}")
         finally:
-            browser.close()
+            for browser in browsers:
+                browser.close()
