@@ -112,3 +112,25 @@ def test_avatars_dance_the_mannequins_moves_at_their_own_height(tmp_path: Path) 
                 want = np.array([hips[0], 0.0, hips[2]]) + scale * (m - np.array([hips[0], 0.0, hips[2]]))
                 # The same pose, scaled about the dancer's place on the floor: stage positions stay.
                 assert np.abs(np.array(probe[k][bone]["avatar"]) - want).max() < 0.02, (k, bone)
+
+
+def test_the_show_keeps_its_characters_for_gunbu_render(tmp_path: Path) -> None:
+    from gunbu.export import video
+    from gunbu.export.characters import characters_element_of
+    from gunbu.export.video import RenderOptions
+
+    tall = write_test_vrm(tmp_path / "tall.vrm", scale=1.15)
+    opts = ShowOptions(dancers=2, render_audio=False, characters=(tall,))
+    show = generate_demo("paper1", tmp_path / "show", opts)
+    element = characters_element_of(show / "show.html")
+    assert element is not None
+    doc = json.loads(element.split(">", 1)[1].rsplit("</script>", 1)[0])
+    assert doc["dancers"] == [0, 0] and doc["files"][0]["name"] == "tall.vrm"
+    # gunbu render without --character dresses them the same; with one, the new one wins.
+    page = tmp_path / "render.html"
+    page.write_text("<html><body></body></html>")
+    video._reuse_characters(show, page, RenderOptions())
+    assert characters_element_of(page) == element
+    page.write_text("<html><body></body></html>")
+    video._reuse_characters(show, page, RenderOptions(characters=(tall,)))
+    assert characters_element_of(page) is None

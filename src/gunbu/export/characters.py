@@ -124,8 +124,22 @@ def embed_characters(html: str, files: Sequence[Path], n_dancers: int) -> str:
     """The page with the characters' script element added just before ``</body>``."""
     if not files:
         return html
-    element = (
-        f'<script id="{SCRIPT_ID}" type="application/json">{characters_json(files, n_dancers)}</script>\n'
-    )
+    doc = characters_json(files, n_dancers)
+    return embed_element(html, f'<script id="{SCRIPT_ID}" type="application/json">{doc}</script>\n')
+
+
+def embed_element(html: str, element: str) -> str:
     at = html.rfind("</body>")
     return html + element if at < 0 else html[:at] + element + html[at:]
+
+
+def characters_element_of(page: Path) -> str | None:
+    """The characters' script element of a written show.html (``gunbu render`` dresses the dancers as
+    ``generate --character`` did), or None."""
+    try:
+        html = page.read_text(encoding="utf-8")
+    except (OSError, UnicodeDecodeError):
+        return None
+    start = html.rfind(f'<script id="{SCRIPT_ID}"')
+    end = html.find("</script>", start)
+    return html[start : end + len("</script>")] + "\n" if start >= 0 and end >= 0 else None

@@ -29,6 +29,7 @@ from pathlib import Path
 from typing import Any
 
 from gunbu.errors import GunbuError, InputError
+from gunbu.export.characters import characters_element_of, embed_element
 from gunbu.export.viewer import write_viewer
 from gunbu.progress import Progress
 
@@ -256,12 +257,20 @@ def render_video(
                 show_dir / "show.json", show_dir / "scene.glb", None, Path(tmp) / "render.html",
                 characters=opts.characters, n_dancers=len(show.get("dancers", [])),
             )  # fmt: skip
+            _reuse_characters(show_dir, html, opts)
             _render(html, partial, show_dir, show, opts, (ffmpeg, chromium, sync_playwright), progress)
         os.replace(partial, out)
     finally:
         partial.unlink(missing_ok=True)
     progress.result(f"video: {out}")
     return out
+
+
+def _reuse_characters(show_dir: Path, html: Path, opts: RenderOptions) -> None:
+    """Without --character(s), the characters the show was generated with (kept in its show.html)."""
+    element = None if opts.characters else characters_element_of(show_dir / "show.html")
+    if element:
+        html.write_text(embed_element(html.read_text(encoding="utf-8"), element), encoding="utf-8")
 
 
 def _render(
