@@ -5,8 +5,8 @@ sizes and times of the exports for a 7-dancer show of the built-in 3-minute demo
     .venv/bin/python bench/bench_render.py --seconds 20    # render a longer part of the show
 
 The show (``gunbu demo --dancers 7``) is generated once into out/bench-render. The render of a part
-of it (from the first chorus, where every dancer dances and the beams move) runs in a child process
-under ``/usr/bin/time``, so its CPU time counts Chromium (SwiftShader, all its processes) and ffmpeg;
+of it (from the first chorus, where every dancer dances and the beams move) is timed with the CPU
+time of every process it starts (Chromium's, SwiftShader's threads in them, ffmpeg), sampled from /proc;
 the frame rate is wall-clock and depends on how busy the machine is, the CPU time per frame much less.
 Target (issue 15): a 4-minute 720p30 show renders in at most twice the song's length, 15 frames a second.
 """
@@ -19,6 +19,7 @@ import os
 import re
 import subprocess
 import sys
+import threading
 import time
 from pathlib import Path
 
@@ -54,19 +55,66 @@ def chorus_start_s() -> float:
     return next((s["start_s"] for s in sections if s["label"] == "chorus"), sections[-1]["start_s"])
 
 
+class DescendantCpu:
+    """CPU seconds of this process's descendants (Chromium's processes, ffmpeg, Playwright's driver),
+    sampled from /proc twice a second while they run (a process that ends between two samples loses
+    at most half a second; /usr/bin/time would miss the browser processes nobody waits for)."""
+
+    def __init__(self) -> None:
+        self.seen: dict[int, float] = {}
+        self.stop = threading.Event()
+        self.thread = threading.Thread(target=self._run, daemon=True)
+        self.tick = os.sysconf("SC_CLK_TCK")
+
+    def _sample(self) -> None:
+        parents: dict[int, int] = {}
+        cpu: dict[int, float] = {}
+        for entry in os.listdir("/proc"):
+            if not entry.isdigit():
+                continue
+            try:
+                fields = Path(f"/proc/{entry}/stat").read_text().rsplit(")", 1)[1].split()
+            except OSError:
+                continue
+            parents[int(entry)] = int(fields[1])
+            cpu[int(entry)] = (int(fields[11]) + int(fields[12])) / self.tick
+        me = os.getpid()
+        for pid, c in cpu.items():
+            p = pid
+            while p > 1 and p != me:
+                p = parents.get(p, 0)
+            if p == me and pid != me:
+                self.seen[pid] = max(self.seen.get(pid, 0.0), c)
+
+    def _run(self) -> None:
+        while not self.stop.wait(0.5):
+            self._sample()
+
+    def __enter__(self) -> DescendantCpu:
+        self.thread.start()
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        self.stop.set()
+        self.thread.join()
+
+    @property
+    def seconds(self) -> float:
+        return sum(self.seen.values())
+
+
 def timed_render(size: tuple[int, int], start_s: float, seconds: float) -> dict:
-    """Render a part of the show in a child process under /usr/bin/time -v."""
-    code = (
-        "from gunbu.export.video import RenderOptions, render_video; "
-        f"render_video({str(SHOW_DIR)!r}, {str(SHOW_DIR / 'bench.mp4')!r}, "
-        f"RenderOptions(size={size!r}, start_s={start_s}, length_s={seconds}))"
-    )
-    cmd = ["/usr/bin/time", "-v", str(REPO / ".venv" / "bin" / "python"), "-c", code]
-    t0 = time.perf_counter()
-    res = subprocess.run(cmd, capture_output=True, text=True, timeout=1200, check=True)
+    """Render a part of the show; wall time, and CPU time of this process and its descendants."""
+    sys.path.insert(0, str(REPO / "src"))
+    from gunbu.export.video import RenderOptions, render_video
+
+    opts = RenderOptions(size=size, start_s=start_s, length_s=seconds)
+    t0, own0 = time.perf_counter(), time.process_time()
+    with DescendantCpu() as children:
+        render_video(SHOW_DIR, SHOW_DIR / "bench.mp4", opts)
     wall = time.perf_counter() - t0
-    cpu = sum(float(m) for m in re.findall(r"(?:User|System) time \(seconds\): ([\d.]+)", res.stderr))
-    frames = int(round(seconds * 30))
+    cpu = children.seconds + time.process_time() - own0
+    frames = int(seconds * 30)
     return {"wall_s": wall, "cpu_s": cpu, "frames": frames, "fps": frames / wall}
 
 
@@ -84,6 +132,9 @@ def export_sizes() -> list[tuple[str, str]]:
 
 
 def main() -> int:
+    sys.path.insert(0, str(REPO / "src"))
+    from gunbu.errors import GunbuError
+
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--seconds", type=float, default=8.0, help="seconds of video rendered per size")
     args = ap.parse_args()
@@ -94,7 +145,7 @@ def main() -> int:
         load0 = os.getloadavg()[0]
         runs = {size: timed_render(size, start, args.seconds) for size in ((1280, 720), (1920, 1080))}
         load1 = os.getloadavg()[0]
-    except (subprocess.CalledProcessError, subprocess.TimeoutExpired, FileNotFoundError) as e:
+    except (subprocess.CalledProcessError, subprocess.TimeoutExpired, FileNotFoundError, GunbuError) as e:
         print(f"_Not measured: {e}_")
         return 0
     duration = json.loads((SHOW_DIR / "show.json").read_text())["duration_s"]
@@ -105,7 +156,7 @@ def main() -> int:
         f"start and {load1:.1f} at the end (other jobs share the machine).\n"
     )
     print(
-        "| size | frames/s (wall) | CPU ms per frame (Chromium + ffmpeg + Python) | 4-min 720p30 projected | target |"
+        "| size | frames/s (wall) | CPU ms per frame (Chromium, ffmpeg, Python) | 4-min 720p30 projected | target |"
     )
     print("|---|---:|---:|---:|---|")
     for (w, h), r in runs.items():
