@@ -14,6 +14,7 @@ Target (issue 15): a 4-minute 720p30 show renders in at most twice the song's le
 from __future__ import annotations
 
 import argparse
+import contextlib
 import json
 import os
 import re
@@ -110,7 +111,7 @@ def timed_render(size: tuple[int, int], start_s: float, seconds: float) -> dict:
 
     opts = RenderOptions(size=size, start_s=start_s, length_s=seconds)
     t0, own0 = time.perf_counter(), time.process_time()
-    with DescendantCpu() as children:
+    with DescendantCpu() as children, contextlib.redirect_stdout(sys.stderr):
         render_video(SHOW_DIR, SHOW_DIR / "bench.mp4", opts)
     wall = time.perf_counter() - t0
     cpu = children.seconds + time.process_time() - own0
@@ -143,7 +144,12 @@ def main() -> int:
         generated = ensure_show()
         start = chorus_start_s()
         load0 = os.getloadavg()[0]
-        runs = {size: timed_render(size, start, args.seconds) for size in ((1280, 720), (1920, 1080))}
+        # Each size twice, 1 s and --seconds: the difference is the steady rate, without the start
+        # of the browser and the loading of the show (a few seconds of CPU either way).
+        runs = {
+            size: (timed_render(size, start, 1.0), timed_render(size, start, args.seconds))
+            for size in ((1280, 720), (1920, 1080))
+        }
         load1 = os.getloadavg()[0]
     except (subprocess.CalledProcessError, subprocess.TimeoutExpired, FileNotFoundError, GunbuError) as e:
         print(f"_Not measured: {e}_")
@@ -156,19 +162,20 @@ def main() -> int:
         f"start and {load1:.1f} at the end (other jobs share the machine).\n"
     )
     print(
-        "| size | frames/s (wall) | CPU ms per frame (Chromium, ffmpeg, Python) | 4-min 720p30 projected | target |"
+        "| size | frames/s, wall (steady) | CPU ms per frame (steady) | frames/s on one free core | "
+        "start-up, wall / CPU | 4-min 720p30 projected (wall) | target |"
     )
-    print("|---|---:|---:|---:|---|")
-    for (w, h), r in runs.items():
-        projected = 240 * 30 / r["fps"]
-        target = (
-            f"≤ 480 s ({TARGET_FPS:.0f} fps): {'met' if r['fps'] >= TARGET_FPS else 'not met'}"
-            if h == 720
-            else ""
-        )
+    print("|---|---:|---:|---:|---:|---:|---|")
+    for (w, h), (short, long) in runs.items():
+        frames = long["frames"] - short["frames"]
+        wall = (long["wall_s"] - short["wall_s"]) / frames
+        cpu = (long["cpu_s"] - short["cpu_s"]) / frames
+        start_wall, start_cpu = short["wall_s"] - 30 * wall, short["cpu_s"] - 30 * cpu
+        projected = start_wall + 240 * 30 * wall
+        target = f"≤ 480 s: {'met' if projected <= 480 else 'not met'}" if h == 720 else ""
         print(
-            f"| {w}×{h} | {r['fps']:.1f} | {1000 * r['cpu_s'] / r['frames']:.0f} | "
-            f"{projected:.0f} s | {target} |"
+            f"| {w}×{h} | {1 / wall:.1f} | {1000 * cpu:.0f} | {1 / cpu:.1f} | "
+            f"{start_wall:.0f} s / {start_cpu:.0f} s | {projected:.0f} s | {target} |"
         )
     export_s = next((v for k, v in generated["steps"].items() if "vrma" in k), float("nan"))
     print(
