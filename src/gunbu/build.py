@@ -21,6 +21,7 @@ from gunbu.export import (
 from gunbu.export.audio import start_render
 from gunbu.export.vmd import write_camera_vmd, write_dancer_vmd, write_mmd_readme
 from gunbu.fonts import missing_font_note
+from gunbu.export.vrma import write_vrma
 from gunbu.formats import is_audio
 from gunbu.lighting import LightTrack, design_lights, export_cues
 from gunbu.lighting.qxw import export_qxw
@@ -160,7 +161,7 @@ def _build(
     progress.step("audio: " + (audio_path.name if audio_path else "none (the viewer plays silently)"))
 
     _write_scene(plan, baked, lights, folder, files)
-    progress.step("wrote scene.glb, dancers/*.bvh, dancers/*.vmd and camera.vmd")
+    progress.step("wrote scene.glb and dancers/*.bvh, *.vmd, *.vrma and camera.vmd")
 
     sheet.finish()
     files["formations"] = "formations.pdf"
@@ -170,8 +171,13 @@ def _build(
     progress.step("wrote formations.pdf, the lighting cue list and the QLC+ workspace")
 
     doc = build_document(plan, baked, lights, files, audio_offset_s=opts.audio_offset_s)
+    for dancer, name in zip(doc["dancers"], opts.names, strict=False):
+        dancer["name"] = name  # --names: the viewer's tags show them beside the numbers
     write_show_json(doc, folder / "show.json")
-    write_viewer(folder / "show.json", folder / "scene.glb", audio_path, folder / "show.html")
+    write_viewer(
+        folder / "show.json", folder / "scene.glb", audio_path, folder / "show.html",
+        characters=opts.characters, n_dancers=plan.n_dancers,
+    )  # fmt: skip
     progress.step("wrote show.json and show.html")
 
     return [
@@ -203,5 +209,6 @@ def _write_scene(
         write_dancer_bvh(baked, k, folder / "dancers" / f"{k + 1:02d}.bvh")
         write_dancer_vmd(baked, k, folder / "dancers" / f"{k + 1:02d}.vmd")
     write_mmd_readme(folder / "dancers")
+        write_vrma(baked, k, folder / "dancers" / f"{k + 1:02d}.vrma")
     files["dancers"] = "dancers/"
     files["camera"] = write_camera_vmd(baked, folder / "camera.vmd").name

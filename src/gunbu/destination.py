@@ -28,10 +28,11 @@ SHOW_FORMAT = "gunbu.show/1"
 # Every file of a show folder (README "Outputs"); build.py writes them, tests check the two agree.
 SHOW_FILES = frozenset(
     {"show.json", "show.html", "scene.glb", "formations.pdf", "formations.png", "lights.csv"}
+    | {"lights.qxw", "camera.vmd", "show.mp4"}
     | {f"audio{suffix}" for suffix in AUDIO_SUFFIXES}
 )
 DANCERS_DIR = "dancers"
-_DANCER_FILE = re.compile(r"[0-9]{2}\.bvh")
+_DANCER_FILE = re.compile(r"[0-9]{2}\.(bvh|vmd|vrma)|README\.txt")
 # tempfile.mkdtemp's random part: 8 of lower-case letters, digits and "_".
 _TEMP_SUFFIX = r"\.tmp-[a-z0-9_]{8}"
 _OLD_SUFFIX = r"\.old-[0-9]+"

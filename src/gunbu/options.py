@@ -27,6 +27,8 @@ class ShowOptions:
     force: bool = False  # write into a folder holding other files, keeping them
     replace: bool = False  # replace the whole output folder, whatever it holds
     render_audio: bool = True  # benchmarks switch the synthesiser off
+    characters: tuple[Path, ...] = ()  # VRM models the viewer dresses the dancers in (export.characters)
+    names: tuple[str, ...] = ()  # dancers' names for the viewer's tags (show.json dancers[].name)
 
 
 MAX_SEED = 2**32 - 1  # the planner's random streams take the seed modulo 2**32 (choreo/seeding.py)
@@ -57,6 +59,10 @@ def check_options(opts: ShowOptions) -> None:
         check_recording(audio, f"--audio {audio}")
     if opts.midi is not None:
         check_song_path(opts.midi)
+    if len(opts.names) > opts.dancers or any(not n or len(n) > 24 for n in opts.names):
+        raise InputError(
+            f"--names: give at most {opts.dancers} names of 1 to 24 characters, separated by commas"
+        )
     if opts.library_dir is not None:
         from gunbu.motion import Library  # 0.5 s to import: only when a --library is given
 

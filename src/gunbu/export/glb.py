@@ -1,12 +1,13 @@
 """scene.glb: the dancers as skinned mannequins, the stage floor and the ten spots, one animation.
 
 Layout (docs/SHOW_FORMAT.md): Y up, metres, +z toward the audience. Nodes ``stage``,
-``dancer_NN`` (children: the joint hierarchy ``dancer_NN_<vrmBone>`` rooted at ``dancer_NN_hips``
-and the skinned mesh ``dancer_NN_mannequin``), ``spot_NN`` carrying ``KHR_lights_punctual`` spot
-lights, and the cameras ``camera_audience``, ``camera_top`` and ``camera_sections`` (cut to each
-section, framing the group: :mod:`gunbu.export.glb_cameras`). One animation, ``show``: hips
-translations and joint rotations of every dancer (sharing one time accessor), the spot rotations at
-their cue times and the section camera's cuts.
+``dancer_NN`` (children: the joint hierarchy named with the plain VRM humanoid bone names, rooted at
+``hips``, so retargeting tools match them; the dancer's node carries the id; and the skinned mesh
+``dancer_NN_mannequin``), ``spot_NN`` carrying ``KHR_lights_punctual`` spot lights, and the cameras
+``camera_audience``, ``camera_top`` and ``camera_sections`` (cut to each section, framing the group:
+:mod:`gunbu.export.glb_cameras`). One animation, ``show``: hips translations and joint rotations of
+every dancer (sharing one time accessor), the spot rotations at their cue times and the section
+camera's cuts.
 
 Size (the GLB is also inlined in show.html): joint rotations are normalized SHORT quaternions
 (allowed for rotation outputs by glTF 2.0, "animation.sampler"), half the bytes of floats; each
@@ -232,6 +233,9 @@ class _SharedMannequin:
             WEIGHTS_0=buf.accessor(weights, g.VEC4, g.ARRAY_BUFFER),
         )
         self.body_indices = buf.accessor(m.indices, g.SCALAR, g.ELEMENT_ARRAY_BUFFER)
+        # Visor, gloves and shoes: the body's vertices, their own triangles, one light material.
+        self.accent_indices = buf.accessor(m.accent_indices, g.SCALAR, g.ELEMENT_ARRAY_BUFFER)
+        self.accent_material = _material(buf.gltf, "mannequin_accent", mannequin_data()["accent"]["color"])
         bj, bw = _rigid_skin(m.badge_joint, len(m.badge_positions))
         self.badge = g.Attributes(
             POSITION=buf.accessor(m.badge_positions, g.VEC3, g.ARRAY_BUFFER, with_bounds=True),
@@ -272,7 +276,7 @@ def _add_dancer(
         joint_nodes.append(
             _node(
                 gltf,
-                name=f"dancer_{label}_{name}",
+                name=name,
                 translation=[float(v) for v in t],
                 rotation=[float(v) for v in first_rot[j]],
             )
@@ -294,6 +298,9 @@ def _add_dancer(
             primitives=[
                 g.Primitive(attributes=shared.body, indices=shared.body_indices, material=body_mat),
                 g.Primitive(attributes=shared.badge, indices=shared.badge_indices, material=badge_mat),
+                g.Primitive(
+                    attributes=shared.body, indices=shared.accent_indices, material=shared.accent_material
+                ),
             ],
         )
     )
