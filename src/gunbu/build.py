@@ -20,8 +20,8 @@ from gunbu.export import (
 )
 from gunbu.export.audio import start_render
 from gunbu.export.vmd import write_camera_vmd, write_dancer_vmd, write_mmd_readme
-from gunbu.fonts import missing_font_note
 from gunbu.export.vrma import write_vrma
+from gunbu.fonts import missing_font_note
 from gunbu.formats import is_audio
 from gunbu.lighting import LightTrack, design_lights, export_cues
 from gunbu.lighting.qxw import export_qxw
@@ -208,7 +208,7 @@ def _write_scene(
     for k in range(plan.n_dancers):
         write_dancer_bvh(baked, k, folder / "dancers" / f"{k + 1:02d}.bvh")
         write_dancer_vmd(baked, k, folder / "dancers" / f"{k + 1:02d}.vmd")
-    write_mmd_readme(folder / "dancers")
         write_vrma(baked, k, folder / "dancers" / f"{k + 1:02d}.vrma")
+    write_mmd_readme(folder / "dancers")
     files["dancers"] = "dancers/"
     files["camera"] = write_camera_vmd(baked, folder / "camera.vmd").name
