@@ -35,15 +35,14 @@ def move_table(library: Library) -> dict[str, MoveInfo]:
     """The facts the planner needs about every move, read once."""
     out: dict[str, MoveInfo] = {}
     for name in library.names():
-        clip = library.get(name)
-        t = clip.tags
+        t = library.tags_of(name)  # tags, counts and hits without decoding a stored move's frames
         out[name] = MoveInfo(
             name=name,
-            counts=int(clip.counts),
+            counts=int(library.counts_of(name)),
             category=t.category,
             focus=t.focus,
             energy=float(t.energy),
-            hits=tuple(float(h) for h in clip.hits),
+            hits=tuple(float(h) for h in library.hits_of(name)),
             travels=bool(t.travels),
             travel_kind=t.travel_kind,
             finish=bool(t.finish),

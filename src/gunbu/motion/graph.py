@@ -19,7 +19,6 @@ import numpy as np
 from scipy.spatial.distance import cdist
 
 from gunbu.errors import DataError, InputError
-from gunbu.motion.clip import Clip
 from gunbu.motion.skeleton import SKELETON, Skeleton
 from gunbu.sequencing import CountLattice
 
@@ -37,23 +36,26 @@ SUCCESSORS = 16  # the network keeps each move's cheapest successors (a sparse m
 FILL_CATEGORIES = ("step", "arm", "full_body", "idle", "turn", "jump", "travel")
 
 
-def _join_features(clips: list[Clip], skeleton: Skeleton) -> tuple[np.ndarray, ...]:
-    """Body-relative pose and velocity (m/count) at the start and at the end of every clip, (M, J*3) each.
+def _join_features(
+    joins: list[tuple[np.ndarray, np.ndarray, float]], skeleton: Skeleton
+) -> tuple[np.ndarray, ...]:
+    """Body-relative pose and velocity (m/count) at the start and at the end of every move, (M, J*3) each,
+    from each move's four join frames (:meth:`Library.join_frames`).
 
-    One forward-kinematics call for the four join frames of all the clips at once.
+    One forward-kinematics call for the four join frames of all the moves at once.
     """
-    idx = [[0, 1, c.n_frames - 2, c.n_frames - 1] for c in clips]
-    root = np.concatenate([c.root_pos[i] for c, i in zip(clips, idx, strict=True)])
-    rot = np.concatenate([c.rotations[i] for c, i in zip(clips, idx, strict=True)])
+    n_moves = len(joins)
+    root = np.concatenate([j[0] for j in joins])
+    rot = np.concatenate([j[1] for j in joins])
     # Scipy's quaternion products: the matrix products differ in the last bits, and those flip fills
     # that tie to 1e-15 (the same two moves in either order), so the network keeps the products its
     # fills were first made with (the show bytes stay the same).
-    pos = skeleton.fk(root, rot, quaternion_products=True).reshape(len(clips), 4, skeleton.n_joints, 3)
-    pos[..., [0, 2]] -= root.reshape(len(clips), 4, 1, 3)[..., [0, 2]]
-    counts_per_frame = np.array([c.counts / (c.n_frames - 1) for c in clips])[:, None, None]
+    pos = skeleton.fk(root, rot, quaternion_products=True).reshape(n_moves, 4, skeleton.n_joints, 3)
+    pos[..., [0, 2]] -= root.reshape(n_moves, 4, 1, 3)[..., [0, 2]]
+    counts_per_frame = np.array([j[2] for j in joins])[:, None, None]
     v_start = (pos[:, 1] - pos[:, 0]) / counts_per_frame
     v_end = (pos[:, 3] - pos[:, 2]) / counts_per_frame
-    flat = len(clips), -1
+    flat = n_moves, -1
     return pos[:, 0].reshape(flat), v_start.reshape(flat), pos[:, 3].reshape(flat), v_end.reshape(flat)
 
 
@@ -67,18 +69,20 @@ class MoveGraph:
         if not self.names:
             raise InputError("the move library is empty; nothing to build a transition network from")
         self.index = {n: i for i, n in enumerate(self.names)}
-        clips = [library.get(n) for n in self.names]
-        start_p, start_v, end_p, end_v = _join_features(clips, skeleton)
+        start_p, start_v, end_p, end_v = _join_features(
+            [library.join_frames(n) for n in self.names], skeleton
+        )
+        tags = [library.tags_of(n) for n in self.names]
         n_joints = skeleton.n_joints
         # Mean per-joint distance: cdist on the flattened vectors gives the RMS-like norm; normalise.
         pose = cdist(end_p, start_p) / np.sqrt(n_joints)
         vel = cdist(end_v, start_v) / np.sqrt(n_joints)
-        self.energy = np.array([c.tags.energy for c in clips])
-        self.counts = np.array([c.counts for c in clips], dtype=int)
-        self.category = np.array([c.tags.category for c in clips])
-        self.focus = np.array([c.tags.focus for c in clips])
-        self.travels = np.array([c.tags.travels for c in clips])
-        styles = np.array([c.tags.style for c in clips])
+        self.energy = np.array([t.energy for t in tags])
+        self.counts = np.array([library.counts_of(n) for n in self.names], dtype=int)
+        self.category = np.array([t.category for t in tags])
+        self.focus = np.array([t.focus for t in tags])
+        self.travels = np.array([t.travels for t in tags])
+        styles = np.array([t.style for t in tags])
         self.weights = (
             W_POSE * pose
             + W_VELOCITY * vel
@@ -93,8 +97,21 @@ class MoveGraph:
         """The network without the ``banned`` moves (a few ms to build; kept with this network, so the
         plans of one library share them)."""
         if banned not in self._reduced:
-            self._reduced[banned] = MoveGraph(self.library.without(banned), self.skeleton)
+            keep = np.array([i for i, n in enumerate(self.names) if n not in banned], dtype=int)
+            self._reduced[banned] = self._part(keep, self.library.without(banned))
         return self._reduced[banned]
+
+    def _part(self, keep: np.ndarray, library: Library) -> MoveGraph:
+        """The network of the moves ``keep`` (indices): its weights are these weights' rows and columns."""
+        g = object.__new__(MoveGraph)
+        g.library, g.skeleton = library, self.skeleton
+        g.names = [self.names[i] for i in keep]
+        g.index = {n: i for i, n in enumerate(g.names)}
+        for attr in ("energy", "counts", "category", "focus", "travels"):
+            setattr(g, attr, getattr(self, attr)[keep])
+        g.weights = self.weights[np.ix_(keep, keep)]
+        g._networks, g._reduced = {}, {}
+        return g
 
     def cost(self, a: str, b: str) -> float:
         """How hard it is to follow move ``a`` with move ``b`` (0 = seamless)."""

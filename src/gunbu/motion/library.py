@@ -31,15 +31,22 @@ BUILTIN_LIBRARIES = ("keyframed", "aist")
 class Library:
     """Moves by name. Built-in names look like ``step_touch`` / ``step_touch_mirror``."""
 
-    def __init__(self, clips: Iterable[Clip] = (), store: MoveStore | None = None) -> None:
+    def __init__(
+        self, clips: Iterable[Clip] = (), store: MoveStore | None = None, only: Iterable[str] | None = None
+    ) -> None:
         self._clips: dict[str, Clip] = {}
         for c in clips:
             self._clips[c.name] = c
         # A store of captured moves decodes each clip the first time it is asked for (a library of
         # a thousand moves loads in milliseconds, and a show decodes the moves it dances).
         self._store = store
-        self._names = sorted(set(self._clips) | set(store.names() if store is not None else ()))
+        stored = set(store.names() if store is not None else ())
+        if only is not None:  # a part of the store (a style's moves): the others are not this library's
+            stored &= set(only)
+        self._stored = stored
+        self._names = sorted(set(self._clips) | stored)
         self._graph: MoveGraph | None = None
+        self._subsets: dict[tuple[str, ...], Library] = {}
 
     def move_graph(self) -> MoveGraph:
         """The transition network of these moves (METHOD §3.6), built on first use and kept: a library
@@ -51,7 +58,37 @@ class Library:
     def without(self, names: Iterable[str]) -> Library:
         """These moves except ``names``."""
         drop = set(names)
-        return Library(c for c in self.clips() if c.name not in drop)
+        return self.subset(n for n in self._names if n not in drop)
+
+    def subset(self, names: Iterable[str]) -> Library:
+        """A library of only ``names`` (of this one), sharing its decoded moves and its store, so a
+        style's part of the captured library is made without decoding a frame. Kept: asking for the
+        same part again gives the same library (and its transition network)."""
+        key = tuple(sorted(set(names)))
+        missing = [n for n in key if n not in self]
+        if missing:
+            raise InputError(
+                f"unknown move {missing[0]!r}; run 'gunbu moves --sheet moves.png' to see the library"
+            )
+        if key not in self._subsets:
+            own = [self._clips[n] for n in key if n in self._clips]
+            stored = [n for n in key if n not in self._clips]
+            self._subsets[key] = Library(own, self._store if stored else None, stored)
+        return self._subsets[key]
+
+    def join_frames(self, name: str) -> tuple[np.ndarray, np.ndarray, float]:
+        """A move's first two and last two frames (root (4, 3), rotations (4, J, 4)) and its counts per
+        frame: what the transition network compares, without decoding a stored move's other frames."""
+        clip = self._clips.get(name)
+        if clip is None and self._store is not None and name in self._stored:
+            return self._store.join_frames(name)
+        c = clip if clip is not None else self.get(name)
+        idx = [0, 1, c.n_frames - 2, c.n_frames - 1]
+        return c.root_pos[idx], c.rotations[idx], c.counts / (c.n_frames - 1)
+
+    def genres(self) -> list[str]:
+        """The genres of the captured moves (empty for a library of authored moves)."""
+        return sorted({g for n in self._names if (g := self.tags_of(n).genre) is not None})
 
     def names(self) -> list[str]:
         return list(self._names)
@@ -60,7 +97,7 @@ class Library:
         clip = self._clips.get(name)
         if clip is not None:
             return clip
-        if self._store is not None and name in self._store:
+        if self._store is not None and name in self._stored:
             clip = self._store.clip(name)
             clip.root_pos.flags.writeable = False
             clip.rotations.flags.writeable = False
@@ -69,13 +106,17 @@ class Library:
         raise InputError(f"unknown move {name!r}; run 'gunbu moves --sheet moves.png' to see the library")
 
     def __contains__(self, name: object) -> bool:
-        return name in self._clips or (self._store is not None and name in self._store)
+        return name in self._clips or name in self._stored
 
     def __len__(self) -> int:
         return len(self._names)
 
     def clips(self) -> list[Clip]:
-        if self._store is not None and len(self._clips) < len(self._names):
+        if (
+            self._store is not None
+            and len(self._stored) > len(self._names) // 4
+            and len(self._clips) < len(self._names)
+        ):
             self._store.decoded()  # one vectorised pass over every frame instead of one per move
         return [self.get(n) for n in self._names]
 
@@ -95,7 +136,7 @@ class Library:
         clip = self._clips.get(name)
         if clip is not None:
             return clip.counts, clip.tags, clip.hits
-        if self._store is not None and name in self._store:
+        if self._store is not None and name in self._stored:
             m = self._store.entry(name)
             return m.counts, m.tags, m.hits
         raise InputError(f"unknown move {name!r}; run 'gunbu moves --sheet moves.png' to see the library")
@@ -104,7 +145,7 @@ class Library:
         """Planted feet (T, 2) bool, left then right, of a captured move; None when not known."""
         if name not in self:
             self.get(name)  # the one-line unknown-move error
-        if self._store is not None and name in self._store:
+        if self._store is not None and name in self._stored:
             return self._store.contacts(name)
         return None
 
@@ -140,8 +181,7 @@ class Library:
         """This library plus ``other``; on a name clash ``other``'s move wins."""
         if other._store is None and not (set(other._names) & set(self._names)):
             # The common case (built-in + a user folder): keep this library's store undecoded.
-            out = Library([*self._clips.values(), *other.clips()], self._store)
-            return out
+            return Library([*self._clips.values(), *other.clips()], self._store, self._stored)
         return Library([*self.clips(), *other.clips()])
 
     @classmethod

@@ -224,6 +224,22 @@ class MoveStore:
             self._decoded = _decode(self.frames_q, len(self.joint_names))
         return self._decoded
 
+    def join_frames(self, name: str) -> tuple[np.ndarray, np.ndarray, float]:
+        """The move's first two and last two frames on its mark (root (4, 3), rotations (4, J, 4)) and
+        its counts per frame, decoding only those four rows (the transition network's join features)."""
+        i, mirror = self._index[name]
+        sl = self._slice(i)
+        rows = np.array([sl.start, sl.start + 1, sl.stop - 2, sl.stop - 1])
+        root, rot = _decode(np.asarray(self.frames_q[rows]), len(self.joint_names))
+        root = _on_mark(root, rot)
+        if mirror:
+            rot = rot[:, SKELETON.mirror_index].copy()
+            rot[..., 1] *= -1.0
+            rot[..., 2] *= -1.0
+            root[:, 0] *= -1.0
+        counts = int(self.columns["counts"][i])
+        return root, rot, counts / (sl.stop - sl.start - 1)
+
     def clip(self, name: str) -> Clip:
         """One move as a Clip on its mark: the hips start at x = z = 0 facing the audience (+z)."""
         i, mirror = self._index[name]
