@@ -71,17 +71,19 @@ def build_show(song: Path, folder: Path, opts: ShowOptions, progress: Progress) 
         f"{music.n_counts} counts, {len(music.eights)} eights: " + " ".join(s.label for s in music.sections)
     )
 
-    library = Library.load_builtin()
+    library = Library.vocabulary(opts.library)
     if opts.library_dir is not None:
         library = library.merged(Library.from_dir(opts.library_dir))
     stage = Stage() if opts.stage is None else Stage(width_m=opts.stage[0], depth_m=opts.stage[1])
-    plan = make_plan(music, opts.dancers, library, stage, opts.seed)
+    plan = make_plan(music, opts.dancers, library, stage, opts.seed, style=opts.style)
     progress.step(
         f"planned {opts.dancers} dancers: {len(plan.formations)} formations, "
         f"{len(plan.transitions)} transitions"
     )
     progress.detail(
-        f"{len(library)} moves on a {stage.width_m:g} x {stage.depth_m:g} m stage, seed {opts.seed}"
+        f"{len(library)} moves ({opts.library}"
+        + (f", style {', '.join(plan.style)}" if plan.style else "")
+        + f") on a {stage.width_m:g} x {stage.depth_m:g} m stage, seed {opts.seed}"
     )
     roles = plan.summary()["role_counts"]
     progress.detail("dancer-counts by role: " + ", ".join(f"{r} {c}" for r, c in roles.items()))

@@ -77,7 +77,19 @@ def _add_show_options(p: argparse.ArgumentParser) -> None:
     p.add_argument("--out", type=Path, metavar="DIR", help="output folder (default out/<song name>/)")
     p.add_argument("--fps", type=_fps, default=30, help="animation frames per second (default 30)")
     p.add_argument("--lights", choices=("on", "off"), default="on", help="stage lighting (default on)")
-    p.add_argument("--library", type=Path, metavar="DIR", help="extra moves imported with 'gunbu import-bvh'")
+    p.add_argument(
+        "--library",
+        metavar="NAME|DIR",
+        help="the moves danced: aist (motion capture, default) or keyframed; or a folder of moves "
+        "imported with 'gunbu import-bvh', added to them",
+    )
+    p.add_argument(
+        "--style",
+        default="auto",
+        metavar="GENRE[,GENRE]",
+        help="genres of the aist moves: auto (default, from tempo and energy) or any of break, pop, "
+        "lock, hiphop, la-hiphop, house, waack, krump, street-jazz, ballet-jazz",
+    )
     p.add_argument("--audio", type=Path, metavar="FILE", help="use this recording as the show's music")
     p.add_argument(
         "--audio-offset",
@@ -308,7 +320,9 @@ def _generate(args: argparse.Namespace, progress: Progress) -> None:
         seed=args.seed,
         fps=args.fps,
         lights=args.lights == "on",
-        library_dir=args.library,
+        library=_builtin_library(args.library),
+        library_dir=None if _builtin_library(args.library, None) else Path(args.library),
+        style=args.style,
         audio=args.audio,
         audio_offset_s=args.audio_offset,
         no_audio=args.no_audio,
@@ -321,6 +335,13 @@ def _generate(args: argparse.Namespace, progress: Progress) -> None:
         generate_demo(args.song, args.out, opts, progress)
     else:
         generate(args.song, args.out, opts, progress)
+
+
+def _builtin_library(value: str | None, folder: str | None = "aist") -> str | None:
+    """``--library``'s built-in name: aist or keyframed; a folder (or nothing) dances ``folder``."""
+    if value is None:
+        return folder or "aist"
+    return value if value in ("aist", "keyframed") and not Path(value).is_dir() else folder
 
 
 def _formations(args: argparse.Namespace, progress: Progress) -> None:

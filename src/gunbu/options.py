@@ -7,6 +7,7 @@ from pathlib import Path
 
 from gunbu.errors import InputError
 from gunbu.formats import AUDIO_NAMES, is_audio
+from gunbu.genres import parse_style
 
 
 @dataclass(frozen=True)
@@ -15,7 +16,9 @@ class ShowOptions:
     seed: int = 0
     fps: int = 30
     lights: bool = True
-    library_dir: Path | None = None
+    library: str = "aist"  # the built-in library danced: aist (motion capture) or keyframed
+    library_dir: Path | None = None  # a folder of the user's own moves, added to it
+    style: str = "auto"  # the genres of the captured library: auto or GENRE[,GENRE…]
     audio: Path | None = None
     audio_offset_s: float = 0.0
     no_audio: bool = False
@@ -51,6 +54,9 @@ def check_options(opts: ShowOptions) -> None:
             ) from None
     if opts.midi is not None:
         check_song_path(opts.midi)
+    parse_style(opts.style)  # an unknown genre is one line, before any work
+    if opts.library not in ("aist", "keyframed"):
+        raise InputError(f"--library {opts.library}: not a built-in library (aist, keyframed) nor a folder")
     if opts.library_dir is not None:
         from gunbu.motion import Library  # 0.5 s to import: only when a --library is given
 

@@ -92,6 +92,7 @@ class Plan:
     formations: list[FormationSpan]
     transitions: list[TransitionSpan]
     decisions: list[Decision] = field(default_factory=list)
+    style: tuple[str, ...] = ()  # the genres of the captured library danced (issue 19); () for authored moves
     _by_dancer: dict[int, list[MoveSlot]] = field(default_factory=dict, init=False, repr=False, compare=False)
 
     @property

@@ -28,6 +28,7 @@ from gunbu.choreo.model import Plan
 from gunbu.choreo.placement import place_key_motions
 from gunbu.choreo.rules import Rules, default_rules
 from gunbu.choreo.sections import design_sections
+from gunbu.choreo.style import choose_style, style_vocabulary
 from gunbu.choreo.texture import read_textures
 from gunbu.choreo.timeline import Timeline
 from gunbu.errors import InputError
@@ -45,16 +46,23 @@ def plan(
     stage: Stage,
     seed: int = 0,
     rules: Rules | None = None,
+    style: str | tuple[str, ...] | None = "auto",
 ) -> Plan:
-    """The whole choreography of ``music`` for ``n_dancers`` (METHOD §3.1's five steps)."""
+    """The whole choreography of ``music`` for ``n_dancers`` (METHOD §3.1's five steps).
+
+    ``style``: the genres of a captured library to dance (``"pop,lock"``), or ``"auto"`` (from the
+    song's tempo and intensity, :mod:`~gunbu.choreo.style`); a library without genres ignores it.
+    """
     n = check_dancers(n_dancers)  # step 1
     check_music(music)
     rules = rules or default_rules()
+    genres, style_decision = choose_style(music, style, library, rules)
+    library = style_vocabulary(library, genres, rules)
     ctx = PlanContext(music, n, stage, move_table(library), rules, seed)
     designs = design_sections(read_textures(music, rules), ctx)  # steps 2 and 3(a)
     fp = choose_formations(designs, ctx)  # steps 3(b) and 4
     tl = Timeline(n, music.n_counts)
-    decisions = list(fp.decisions)
+    decisions = list(fp.decisions) + ([style_decision] if style_decision else [])
     decisions += place_key_motions(tl, designs, fp.spans, fp.transitions, ctx)
     graph = library.move_graph()
     returns = hook_sources(designs, rules)
@@ -70,6 +78,7 @@ def plan(
         formations=fp.spans,
         transitions=fp.transitions,
         decisions=decisions,
+        style=genres,
     )
 
 

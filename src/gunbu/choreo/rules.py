@@ -127,6 +127,30 @@ class FillRules:
 
 
 @dataclass(frozen=True)
+class GenreFit:
+    tempo_bpm: tuple[float, float]
+    intensity: tuple[float, float]
+
+
+@dataclass(frozen=True)
+class StyleRules:
+    auto_genres: int
+    auto_pool: tuple[str, ...]
+    floor_genres: tuple[str, ...]
+    genres: Mapping[str, GenreFit]
+
+
+@dataclass(frozen=True)
+class StaminaRules:
+    window_counts: int
+    max_jump_share: float
+    hard_energy: float
+    hard_run_counts: int
+    breath_counts: int
+    breath_energy: float
+
+
+@dataclass(frozen=True)
 class Rules:
     accents: AccentRules
     repetition: RepetitionRules
@@ -135,6 +159,8 @@ class Rules:
     formation: FormationRules
     travel: TravelRules
     fill: FillRules
+    style: StyleRules
+    stamina: StaminaRules
 
 
 def read_rules(path: str | Path) -> Rules:

@@ -69,9 +69,7 @@ class MoveGraph:
         if not self.names:
             raise InputError("the move library is empty; nothing to build a transition network from")
         self.index = {n: i for i, n in enumerate(self.names)}
-        start_p, start_v, end_p, end_v = _join_features(
-            [library.join_frames(n) for n in self.names], skeleton
-        )
+        start_p, start_v, end_p, end_v = _join_features(library.join_frames(self.names), skeleton)
         tags = [library.tags_of(n) for n in self.names]
         n_joints = skeleton.n_joints
         # Mean per-joint distance: cdist on the flattened vectors gives the RMS-like norm; normalise.

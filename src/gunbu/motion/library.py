@@ -26,6 +26,7 @@ if TYPE_CHECKING:
 # The built-in libraries by name (Library.load): the authored keyframed moves and the motion-captured
 # AIST++ moves (issue 19; gunbu/data/moves/aist, built by scripts/build_move_library.py).
 BUILTIN_LIBRARIES = ("keyframed", "aist")
+DEFAULT_LIBRARY = "aist"  # what a show dances unless --library says otherwise
 
 
 class Library:
@@ -76,15 +77,20 @@ class Library:
             self._subsets[key] = Library(own, self._store if stored else None, stored)
         return self._subsets[key]
 
-    def join_frames(self, name: str) -> tuple[np.ndarray, np.ndarray, float]:
-        """A move's first two and last two frames (root (4, 3), rotations (4, J, 4)) and its counts per
-        frame: what the transition network compares, without decoding a stored move's other frames."""
-        clip = self._clips.get(name)
-        if clip is None and self._store is not None and name in self._stored:
-            return self._store.join_frames(name)
-        c = clip if clip is not None else self.get(name)
-        idx = [0, 1, c.n_frames - 2, c.n_frames - 1]
-        return c.root_pos[idx], c.rotations[idx], c.counts / (c.n_frames - 1)
+    def join_frames(self, names: list[str]) -> list[tuple[np.ndarray, np.ndarray, float]]:
+        """Each move's first two and last two frames (root (4, 3), rotations (4, J, 4)) and its counts
+        per frame: what the transition network compares, without decoding a stored move's other frames."""
+        out: dict[str, tuple[np.ndarray, np.ndarray, float]] = {}
+        stored = [n for n in names if n not in self._clips and n in self._stored]
+        if stored and self._store is not None:
+            root, rot, cpf = self._store.join_frames(stored)
+            out.update({n: (root[k], rot[k], float(cpf[k])) for k, n in enumerate(stored)})
+        for n in names:
+            if n not in out:
+                c = self.get(n)
+                idx = [0, 1, c.n_frames - 2, c.n_frames - 1]
+                out[n] = (c.root_pos[idx], c.rotations[idx], c.counts / (c.n_frames - 1))
+        return [out[n] for n in names]
 
     def genres(self) -> list[str]:
         """The genres of the captured moves (empty for a library of authored moves)."""
@@ -201,6 +207,17 @@ class Library:
     def load_builtin(cls) -> Library:
         """The built-in moves (``gunbu/data/moves``) plus their mirrored variants."""
         return _builtin()
+
+    @classmethod
+    def vocabulary(cls, name: str = DEFAULT_LIBRARY) -> Library:
+        """The moves a show of built-in library ``name`` dances: for ``aist`` the captured moves with
+        their mirrors plus the keyframed finishing poses (the captured takes end mid-dance); for
+        ``keyframed`` the keyframed library. Loaded once per process."""
+        if name not in BUILTIN_LIBRARIES:
+            raise InputError(
+                f"unknown move library {name!r}; the built-in ones are {', '.join(BUILTIN_LIBRARIES)}"
+            )
+        return _vocabulary(name)
 
     @classmethod
     def load(cls, name: str = "keyframed", mirrors: bool = False) -> Library:
@@ -352,3 +369,12 @@ def _aist(mirrors: bool) -> Library:
     from gunbu.motion.movestore import read_store
 
     return Library(store=read_store(aist_store_dir(), mirrors=mirrors))
+
+
+@lru_cache(maxsize=2)
+def _vocabulary(name: str) -> Library:
+    if name == "keyframed":
+        return _builtin()
+    keyframed = _builtin()
+    finishes = keyframed.subset(n for n in keyframed.names() if keyframed.tags_of(n).finish)
+    return _aist(True).merged(finishes)

@@ -105,6 +105,13 @@ def _yaw_of_hips(q: np.ndarray) -> np.ndarray:
     return np.asarray(np.arctan2(fx, fz))
 
 
+def _turn_about_y_many(q: np.ndarray, yaw: np.ndarray) -> np.ndarray:
+    """Each quaternion (M, 4) rotated by its own ``yaw`` (M,) about the world vertical."""
+    c, s = np.cos(0.5 * yaw), np.sin(0.5 * yaw)
+    x, y, z, w = q[:, 0], q[:, 1], q[:, 2], q[:, 3]
+    return np.stack([c * x + s * z, c * y + s * w, c * z - s * x, c * w - s * y], axis=1)
+
+
 def _turn_about_y(q: np.ndarray, yaw: float) -> np.ndarray:
     """The quaternions (T, 4) rotated by ``yaw`` about the world vertical (left-multiplied)."""
     c, s = np.cos(0.5 * yaw), np.sin(0.5 * yaw)
@@ -224,21 +231,39 @@ class MoveStore:
             self._decoded = _decode(self.frames_q, len(self.joint_names))
         return self._decoded
 
-    def join_frames(self, name: str) -> tuple[np.ndarray, np.ndarray, float]:
-        """The move's first two and last two frames on its mark (root (4, 3), rotations (4, J, 4)) and
-        its counts per frame, decoding only those four rows (the transition network's join features)."""
-        i, mirror = self._index[name]
-        sl = self._slice(i)
-        rows = np.array([sl.start, sl.start + 1, sl.stop - 2, sl.stop - 1])
-        root, rot = _decode(np.asarray(self.frames_q[rows]), len(self.joint_names))
-        root = _on_mark(root, rot)
-        if mirror:
-            rot = rot[:, SKELETON.mirror_index].copy()
-            rot[..., 1] *= -1.0
-            rot[..., 2] *= -1.0
-            root[:, 0] *= -1.0
-        counts = int(self.columns["counts"][i])
-        return root, rot, counts / (sl.stop - sl.start - 1)
+    def join_frames(self, names: list[str]) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """The first two and last two frames of each move on its mark (root (M, 4, 3), rotations
+        (M, 4, J, 4)) and each move's counts per frame (M,), decoding only those rows, all at once
+        (the transition network's join features)."""
+        idx = [self._index[n] for n in names]
+        i = np.array([k for k, _ in idx], dtype=int)
+        mirror = np.array([m for _, m in idx], dtype=bool)
+        take_row = np.array([t.row for t in self._take_list], dtype=int)
+        a = (
+            take_row[np.asarray(self.columns["take"], dtype=int)[i]]
+            + np.asarray(self.columns["start"], dtype=int)[i]
+        )
+        n_frames = np.asarray(self.columns["frames"], dtype=int)[i]
+        rows = np.stack([a, a + 1, a + n_frames - 2, a + n_frames - 1], axis=1)
+        root, rot = _decode(np.asarray(self.frames_q[rows.ravel()]), len(self.joint_names))
+        root = root.reshape(len(names), 4, 3)
+        rot = rot.reshape(len(names), 4, len(self.joint_names), 4)
+        yaw = _yaw_of_hips(rot[:, 0, 0])
+        c, s = np.cos(-yaw)[:, None], np.sin(-yaw)[:, None]
+        dx = root[..., 0] - root[:, :1, 0]
+        dz = root[..., 2] - root[:, :1, 2]
+        root[..., 0] = c * dx + s * dz
+        root[..., 2] = -s * dx + c * dz
+        hips = rot[:, :, 0].reshape(-1, 4)
+        rot[:, :, 0] = _turn_about_y_many(hips, np.repeat(-yaw, 4)).reshape(len(names), 4, 4)
+        if mirror.any():
+            m = rot[mirror][:, :, SKELETON.mirror_index]
+            m[..., 1] *= -1.0
+            m[..., 2] *= -1.0
+            rot[mirror] = m
+            root[mirror, :, 0] *= -1.0
+        counts = np.asarray(self.columns["counts"], dtype=float)[i]
+        return root, rot, counts / (n_frames - 1)
 
     def clip(self, name: str) -> Clip:
         """One move as a Clip on its mark: the hips start at x = z = 0 facing the audience (+z)."""
