@@ -29,6 +29,7 @@ export interface Transition {
   start_count: number;
   end_count: number;
   travel_move?: string;
+  travel_kind?: "walk" | "step_touch" | "slide" | "jump";
   crossings?: number;
   total_distance_m?: number;
   longest_distance_m?: number;

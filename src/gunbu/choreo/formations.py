@@ -335,13 +335,13 @@ class _Chooser:
         t = max(self.min_travel, min(travel_counts(longest, self.rules), t_free))
         tempo = local_tempo_bpm(self.music.counts_s, b, self.music.tempo_bpm)
         m_per_count = longest / t
-        kinds = rank_travel_kinds(tempo, d.texture.energy, m_per_count, self.rules)
+        kinds = rank_travel_kinds(tempo, d.texture.energy, m_per_count, self.rules, calm=d.texture.calm)
         move, kind = choose_travel_move(self.moves, kinds, d.texture.energy, rng)
         why_travel = (
             f"{kind} travel ({tempo:.0f} BPM, energy {d.texture.energy:.2f}, longest path "
             f"{longest:.1f} m in {t} counts = {m_per_count:.2f} m/count)"
         )
-        self.transitions.append(TransitionSpan(arrive - t, arrive, move, tr, why_travel))
+        self.transitions.append(TransitionSpan(arrive - t, arrive, move, tr, why_travel, kind))
         self.spans.append((arrive, tr.formation.with_positions(tr.end), f"{label}: {shape_why}"))
         self.decisions.append(
             Decision(

@@ -29,6 +29,9 @@ class MoveInfo:
     travel_kind: str | None
     finish: bool
     mirrorable: bool
+    travel_family: str | None = None  # walk | step_touch | slide | jump (captured moves)
+    genre: str | None = None
+    level: str = "standing"
 
 
 def move_table(library: Library) -> dict[str, MoveInfo]:
@@ -47,6 +50,9 @@ def move_table(library: Library) -> dict[str, MoveInfo]:
             travel_kind=t.travel_kind,
             finish=bool(t.finish),
             mirrorable=bool(t.mirrorable),
+            travel_family=t.travel_family if t.travels else None,
+            genre=t.genre,
+            level=t.level,
         )
     return out
 

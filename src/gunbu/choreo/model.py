@@ -65,6 +65,13 @@ class TransitionSpan:
     travel_move: str
     transition: Transition
     reason: str = ""
+    # How they travel: the travel move's stepping family (walk, step_touch, slide, jump; issue 19)
+    # or, for an authored move, its travel kind. Empty: read from the move's name (jump_…, walk_…).
+    travel_kind: str = ""
+
+    @property
+    def kind(self) -> str:
+        return self.travel_kind or self.travel_move.split("_", 1)[0]
 
     @property
     def n_counts(self) -> int:

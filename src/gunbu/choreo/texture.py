@@ -32,6 +32,9 @@ class SectionTexture:
     drum: Repetition | None  # METHOD §4.2 song 2: moves whose hits follow the drum pattern
     drum_starts: tuple[int, ...]
     ending: Accent | None  # METHOD §3.2(1): the end of the song is an accent (finishing pose)
+    # Gunbu (issue 18 item 4, mood): a part quieter than the song's median count is calm: no jumps
+    # travel into it.
+    calm: bool = False
 
     @property
     def label(self) -> str:
@@ -198,6 +201,7 @@ def read_textures(music: MusicAnalysis, rules: Rules) -> list[SectionTexture]:
                     drum=drum,
                     drum_starts=drum_starts,
                     ending=ending,
+                    calm=bool(intensity.size) and mean < float(np.median(intensity)),
                 )
             )
     return out

@@ -155,6 +155,7 @@ def _plan_entries(plan: Plan) -> dict[str, list[dict[str, Any]]]:
                 "start_count": int(t.start_count),
                 "end_count": int(t.end_count),
                 "travel_move": t.travel_move,
+                "travel_kind": t.kind,
                 "crossings": int(t.transition.crossings),
                 "total_distance_m": float(t.transition.total_distance_m),
                 "longest_distance_m": float(t.transition.longest_distance_m),
