@@ -29,7 +29,7 @@ class MoveInfo:
     travel_kind: str | None
     finish: bool
     mirrorable: bool
-    travel_family: str | None = None  # walk | step_touch | slide | jump (captured moves)
+    travel_family: str | None = None  # walk | step_touch | slide | jump: how a captured move steps
     genre: str | None = None
     level: str = "standing"
 
@@ -50,7 +50,7 @@ def move_table(library: Library) -> dict[str, MoveInfo]:
             travel_kind=t.travel_kind,
             finish=bool(t.finish),
             mirrorable=bool(t.mirrorable),
-            travel_family=t.travel_family if t.travels else None,
+            travel_family=t.travel_family,
             genre=t.genre,
             level=t.level,
         )

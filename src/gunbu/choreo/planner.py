@@ -28,6 +28,7 @@ from gunbu.choreo.model import Plan
 from gunbu.choreo.placement import place_key_motions
 from gunbu.choreo.rules import Rules, default_rules
 from gunbu.choreo.sections import design_sections
+from gunbu.choreo.stamina import keep_stamina
 from gunbu.choreo.style import choose_style, style_vocabulary
 from gunbu.choreo.texture import read_textures
 from gunbu.choreo.timeline import Timeline
@@ -68,6 +69,8 @@ def plan(
     returns = hook_sources(designs, rules)
     fill_timeline(tl, designs, graph, ctx, skip=set(returns))  # step 5
     decisions += repeat_hooks(tl, designs, returns, graph, ctx)
+    transitions = list(fp.transitions)
+    decisions += keep_stamina(tl, graph, ctx, transitions)  # Gunbu: jump budget and breaths (issue 18 item 4)
     decisions.sort(key=lambda x: (x.start_count, x.end_count, x.rule))
     return Plan(
         n_dancers=n,
@@ -76,7 +79,7 @@ def plan(
         seed=int(seed),
         slots=sorted(tl.slots, key=lambda s: (s.dancer, s.start_count)),
         formations=fp.spans,
-        transitions=fp.transitions,
+        transitions=transitions,
         decisions=decisions,
         style=genres,
     )

@@ -1,0 +1,254 @@
+"""Gunbu (issue 18 item 4): the dancers' stamina, after METHOD §3.1's five steps.
+
+A person dancing a whole song cannot jump through it: in any ``window_counts`` counts a dancer
+jumps or hops at most ``max_jump_share`` of the counts, and after ``hard_run_counts`` counts in a row
+of hard moves takes a breath (``breath_counts`` counts at a calmer energy). Both are kept by swapping
+filled moves (role ``fill``, never a key motion or a travel) for the move of the same counts that
+joins their neighbours as well (the move network's costs, METHOD §3.6), chosen by the move alone so
+unison dancers swap alike. The same measures are reported by ``gunbu evaluate``
+(:func:`stamina_report`).
+"""
+
+from __future__ import annotations
+
+from dataclasses import replace
+
+import numpy as np
+
+from gunbu.choreo.context import PlanContext
+from gunbu.choreo.keymotions import MoveInfo, hit_offset
+from gunbu.choreo.model import Decision, TransitionSpan
+from gunbu.choreo.rules import StaminaRules
+from gunbu.choreo.timeline import Timeline
+from gunbu.motion import MoveGraph
+from gunbu.motion.graph import FILL_CATEGORIES
+
+# How much a swap's energy may differ from the wanted one, per unit, against the join costs.
+W_ENERGY = 1.0
+
+
+def is_jump(m: MoveInfo) -> bool:
+    """A jump or hop: category jump, or a travel that jumps."""
+    return m.category == "jump" or m.travel_kind == "jump" or m.travel_family == "jump"
+
+
+def jump_counts(moves: list[tuple[str, int, int]], info: dict[str, MoveInfo], n_counts: int) -> np.ndarray:
+    """Per count, 1 where the dancer's move (name, start, end) jumps."""
+    out = np.zeros(n_counts)
+    for name, s, e in moves:
+        if name in info and is_jump(info[name]):
+            out[s:e] = 1.0
+    return out
+
+
+def window_share(mask: np.ndarray, window: int) -> np.ndarray:
+    """The share of each ``window``-count window (sliding by a count) where ``mask`` is set."""
+    if mask.size == 0:
+        return np.zeros(0)
+    if mask.size <= window:
+        return np.array([float(mask.mean())])
+    c = np.concatenate([[0.0], np.cumsum(mask)])
+    return (c[window:] - c[:-window]) / window
+
+
+def hard_runs(energy: np.ndarray, hard: float, run: int) -> list[int]:
+    """Counts right after each run of ``run`` counts in a row at energy >= ``hard`` (a breath is due)."""
+    out, length = [], 0
+    for c, e in enumerate(energy):
+        if length >= run:
+            out.append(c)
+            length = 0
+        length = length + 1 if e >= hard else 0
+    return out
+
+
+class _Swapper:
+    """The same-count replacement of a move, cached by (move, purpose) so every dancer swaps alike."""
+
+    def __init__(self, graph: MoveGraph, info: dict[str, MoveInfo]) -> None:
+        self.graph, self.info = graph, info
+        self.cache: dict[tuple[str, str], str | None] = {}
+        ok = [
+            i
+            for i, n in enumerate(graph.names)
+            if n in info
+            and info[n].category in FILL_CATEGORIES
+            and not info[n].travels
+            and not is_jump(info[n])
+            and not info[n].finish
+        ]
+        self.cand = np.array(ok, dtype=int)
+
+    def swap(
+        self, name: str, purpose: str, max_energy: float, target: float, keep_hit: bool = False
+    ) -> str | None:
+        key = (name, purpose)
+        if key not in self.cache:
+            self.cache[key] = self._best(name, max_energy, target, keep_hit)
+        return self.cache[key]
+
+    def _best(self, name: str, max_energy: float, target: float, keep_hit: bool) -> str | None:
+        g = self.graph
+        if name not in g.index or not len(self.cand):
+            return None
+        i = g.index[name]
+        ok = (g.counts[self.cand] == g.counts[i]) & (g.energy[self.cand] <= max_energy + 1e-9)
+        if keep_hit:
+            # A key motion's swap hits where it did: the accent stays met.
+            offset = hit_offset(self.info[name])
+            ok &= np.array(
+                [
+                    bool(self.info[g.names[j]].hits) and hit_offset(self.info[g.names[j]]) == offset
+                    for j in self.cand
+                ]
+            )
+        c = self.cand[ok]
+        if not len(c):
+            return None
+        cost = g.weights[i, c] + g.weights[c, i] + W_ENERGY * np.abs(g.energy[c] - target)
+        return g.names[int(c[int(np.argmin(cost))])]
+
+
+def keep_stamina(
+    tl: Timeline, graph: MoveGraph, ctx: PlanContext, transitions: list[TransitionSpan]
+) -> list[Decision]:
+    """Swap filled moves until every dancer keeps the jump budget and takes a breath after a hard run;
+    where only a jumping travel is left over the budget, everybody walks it instead (``transitions``
+    is updated)."""
+    sr, info = ctx.rules.stamina, ctx.moves
+    swapper = _Swapper(graph, info)
+    decisions: list[Decision] = []
+    for k in range(tl.n):
+        decisions += _jump_budget(tl, k, swapper, sr, transitions)
+        decisions += _breaths(tl, k, swapper, sr)
+    return decisions
+
+
+def _walk_instead(
+    tl: Timeline, i: int, info: dict[str, MoveInfo], transitions: list[TransitionSpan], why: str
+) -> list[Decision]:
+    """Everybody's jumping travel of slot ``i`` walked instead (a walk or step-touch of the same counts)."""
+    s = tl.slots[i]
+    t_i = next(
+        (
+            j
+            for j, t in enumerate(transitions)
+            if t.start_count <= s.start_count and s.end_count <= t.end_count
+        ),
+        None,
+    )
+    if t_i is None:
+        return []
+    walks = sorted(
+        (n for n, m in info.items() if m.travels and not is_jump(m) and m.counts == info[s.move].counts),
+        key=lambda n: (abs(info[n].energy - info[s.move].energy), n),
+    )
+    if not walks:
+        return []
+    new = walks[0]
+    t = transitions[t_i]
+    kind = info[new].travel_family or info[new].travel_kind or ""
+    transitions[t_i] = replace(t, travel_move=new, travel_kind=kind, reason=f"{t.reason}; {why}")
+    out = []
+    for j, o in enumerate(tl.slots):
+        if (
+            o.role == "travel"
+            and o.move == s.move
+            and o.start_count == s.start_count
+            and o.end_count == s.end_count
+        ):
+            out.append(_swap(tl, j, new, why))
+    return out[:1]
+
+
+def _slots_of(tl: Timeline, k: int) -> list[int]:
+    return sorted((i for i, s in enumerate(tl.slots) if s.dancer == k), key=lambda i: tl.slots[i].start_count)
+
+
+def _swap(tl: Timeline, i: int, new: str, why: str) -> Decision:
+    s = tl.slots[i]
+    tl.slots[i] = replace(s, move=new, reason=f"{s.reason}; {why}")
+    for c in range(s.start_count, s.end_count):
+        tl.move_at[s.dancer][c] = new
+    return Decision(s.start_count, s.end_count, "stamina", f"{s.move} → {new}: {why}", (s.dancer,))
+
+
+def _jump_budget(
+    tl: Timeline, k: int, swapper: _Swapper, sr: StaminaRules, transitions: list[TransitionSpan]
+) -> list[Decision]:
+    info, out = swapper.info, []
+    limit = sr.max_jump_share + 1e-9
+    while True:
+        idx = _slots_of(tl, k)
+        mask = jump_counts(
+            [(tl.slots[i].move, tl.slots[i].start_count, tl.slots[i].end_count) for i in idx],
+            info,
+            tl.n_counts,
+        )
+        share = window_share(mask, sr.window_counts)
+        if not share.size or share.max() <= limit:
+            return out
+        w0 = int(np.argmax(share > limit))
+        w1 = w0 + min(sr.window_counts, tl.n_counts)
+        # The filled jump of that window that lasts longest (then the latest) goes first, then the key
+        # motions (swapped for a move that hits on the same count), last everybody's travel.
+        options = [
+            i
+            for i in idx
+            if tl.slots[i].start_count < w1 and tl.slots[i].end_count > w0 and is_jump(info[tl.slots[i].move])
+        ]
+        new = None
+
+        def order(i: int) -> tuple[int, int, int]:
+            role = tl.slots[i].role
+            return (
+                (0 if role == "fill" else 2 if role == "travel" else 1),
+                -tl.slots[i].n_counts,
+                -tl.slots[i].start_count,
+            )
+
+        why = (
+            f"stamina: at most {sr.max_jump_share:.0%} of any {sr.window_counts} counts "
+            "jumps or hops (rules.toml [stamina])"
+        )
+        for i in sorted(options, key=order):
+            m = info[tl.slots[i].move]
+            if tl.slots[i].role == "travel":
+                done = _walk_instead(tl, i, info, transitions, why)
+                new = done[0].reason if done else None
+                out += done
+                if done:
+                    break
+                continue
+            key = tl.slots[i].role != "fill"
+            new = swapper.swap(m.name, "jump_key" if key else "jump", 1.0, m.energy, keep_hit=key)
+            if new is not None:
+                out.append(_swap(tl, i, new, why))
+                break
+        if new is None:
+            return out  # only travels (or moves with no stand-in) jump there: reported, not forced
+
+
+def _breaths(tl: Timeline, k: int, swapper: _Swapper, sr: StaminaRules) -> list[Decision]:
+    info, out = swapper.info, []
+    idx = _slots_of(tl, k)
+    energy = np.zeros(tl.n_counts)
+    for i in idx:
+        s = tl.slots[i]
+        energy[s.start_count : s.end_count] = info[s.move].energy
+    for c in hard_runs(energy, sr.hard_energy, sr.hard_run_counts):
+        for i in idx:
+            s = tl.slots[i]
+            if not (s.start_count <= c < s.end_count) or s.role != "fill":
+                continue
+            if info[s.move].energy <= sr.breath_energy:
+                break
+            new = swapper.swap(s.move, "breath", sr.breath_energy, sr.breath_energy)
+            if new is not None:
+                why = (
+                    f"stamina: a breath after {sr.hard_run_counts} hard counts (energy ≥ "
+                    f"{sr.hard_energy:.2f}) in a row"
+                )
+                out.append(_swap(tl, i, new, why))
+            break
+    return out
