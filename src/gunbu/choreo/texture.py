@@ -138,6 +138,12 @@ def split_points(section: Section, music: MusicAnalysis, long_counts: int) -> li
     return points
 
 
+def _calm(intensity: np.ndarray, section: Section) -> bool:
+    """A section quieter than the song's median count (issue 18 item 4: no jumps travel into it)."""
+    seg = intensity[section.start_count : section.end_count]
+    return bool(seg.size) and float(seg.mean()) < float(np.median(intensity))
+
+
 def read_textures(music: MusicAnalysis, rules: Rules) -> list[SectionTexture]:
     """One texture per section (two for a long section), covering counts 0..n_counts in order."""
     intensity = np.asarray(music.intensity, dtype=float)
@@ -201,7 +207,7 @@ def read_textures(music: MusicAnalysis, rules: Rules) -> list[SectionTexture]:
                     drum=drum,
                     drum_starts=drum_starts,
                     ending=ending,
-                    calm=bool(intensity.size) and mean < float(np.median(intensity)),
+                    calm=_calm(intensity, section),
                 )
             )
     return out

@@ -22,6 +22,7 @@ import gunbu.metrics.physical as physical
 import gunbu.metrics.structure as structure
 import gunbu.metrics.variety as variety
 from gunbu.errors import GunbuError, InputError
+from gunbu.metrics.stamina import stamina_measures
 from gunbu.metrics.timeline import move_grid
 from gunbu.motion import bvh
 from gunbu.motion.skeleton import SKELETON
@@ -355,6 +356,7 @@ def measure(show: ShowData, beats_s: np.ndarray | None = None, diagnostics: bool
     metrics.update(motion)
     metrics.update(group_measures(show))
     metrics.update(choreography_measures(doc))
+    metrics.update(stamina_measures(doc))
     n_frames = show.dancers[0].joints_m.shape[0] if show.dancers else int(doc.get("n_frames", 0))
     meta = {
         "source": show.source,
