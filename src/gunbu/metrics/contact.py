@@ -178,3 +178,27 @@ def floor_penetration(joints_m: np.ndarray, skeleton=SKELETON) -> dict[str, floa
         "max_depth_m": float(depth.max()) if depth.size else 0.0,
         "frame_share": float(np.mean(depth > PENETRATION_TOLERANCE_M)) if depth.size else 0.0,
     }
+
+
+# Issue 19: a planted foot (by the moves' contact labels) that slides faster than this slides.
+PLANTED_SLIDE_M_PER_S = 0.3
+
+
+def planted_skating_ratio(
+    joints_m: np.ndarray,
+    planted: np.ndarray,
+    fps: float,
+    m_per_s: float = PLANTED_SLIDE_M_PER_S,
+    skeleton=SKELETON,
+) -> float:  # noqa: ANN001
+    """Share of planted foot-frames (``planted`` (T, 2) left/right, planted in a frame and the next)
+    in which the ankle slides faster than ``m_per_s`` across the floor. Unlike Lodge's ratio above,
+    a foot swinging low over the floor is not counted: only feet the dance means to stand on."""
+    (la, _lt), (ra, _rt) = foot_indices(skeleton)
+    pts = np.asarray(joints_m, dtype=float)[:, [la, ra]][..., list(FLAT)]
+    if len(pts) < 2:
+        return float("nan")
+    speed = np.linalg.norm(np.diff(pts, axis=0), axis=2) * float(fps)
+    both = np.asarray(planted, dtype=bool)
+    both = both[1:] & both[:-1]
+    return float((speed[both] > m_per_s).mean()) if both.any() else float("nan")

@@ -31,6 +31,7 @@ from gunbu.choreo.model import Plan, TransitionSpan
 from gunbu.errors import DataError, InputError
 from gunbu.motion import SKELETON, Clip, Library, Skeleton
 from gunbu.motion.blend import DEFAULT_BLEND_COUNTS
+from gunbu.motion.footlock import lock_feet
 from gunbu.motion.ik import soles_of
 from gunbu.motion.travel import TravelPlan, deform, plan_travel
 from gunbu.show.spacing import keep_bodies_apart, keep_on_stage
@@ -56,6 +57,7 @@ class BakedShow:
     rotations: np.ndarray
     energy_per_count: np.ndarray
     frame_counts: np.ndarray | None = None
+    planted: np.ndarray | None = None  # (N, F, 2) feet planted: the moves' contact labels, else sole height
     _joint_cache: dict[int, np.ndarray] = field(default_factory=dict, repr=False, compare=False)
 
     @property
@@ -140,14 +142,15 @@ class _Source:
     root: np.ndarray  # (S, 3)
     loop_counts: float
     progress: np.ndarray | None = None  # travel: progress 0..1 along the displacement per frame
+    contacts: np.ndarray | None = None  # (S, 2) planted feet as captured; None: not known
 
 
-def _stationary_source(clip: Clip) -> _Source:
+def _stationary_source(clip: Clip, contacts: np.ndarray | None = None) -> _Source:
     """A move danced on the spot: its net x/z drift taken out, so every loop starts and ends on the spot."""
     root = clip.root_pos.copy()
     s = np.linspace(0.0, 1.0, clip.n_frames)[:, None]
     root[:, [0, 2]] -= root[0, [0, 2]] + s * (root[-1, [0, 2]] - root[0, [0, 2]])
-    return _Source(np.asarray(clip.rotations, dtype=float), root, float(clip.counts))
+    return _Source(np.asarray(clip.rotations, dtype=float), root, float(clip.counts), contacts=contacts)
 
 
 def _travel_source(clip: Clip, displacement: np.ndarray) -> _Source:
@@ -180,7 +183,7 @@ class _Sources:
 
     def stationary(self, name: str) -> _Source:
         if name not in self._cache:
-            self._cache[name] = _stationary_source(self.clip(name))
+            self._cache[name] = _stationary_source(self.clip(name), self.library.contacts(name))
         return self._cache[name]
 
     def travelling(self, name: str, counts: int, displacement: np.ndarray) -> _Source:
@@ -279,6 +282,14 @@ class _Timeline:
             self.block[i] = uniq[key]
         self.rotations = np.concatenate(blocks_rot)
         self.root = np.concatenate(blocks_root)
+        first = {}
+        for p in pieces:
+            first.setdefault(id(p.source), p.source)
+        sources = list(first.values())
+        self.contacts = np.concatenate(
+            [s.contacts if s.contacts is not None else np.zeros((len(s.root), 2), bool) for s in sources]
+        )
+        self.known = np.concatenate([np.full(len(s.root), s.contacts is not None) for s in sources])
         self.offset = np.array(offsets)[self.block]
         self.size = np.array(sizes)[self.block]
 
@@ -295,10 +306,16 @@ class _Timeline:
         root = (1.0 - a[:, None]) * self.root[g] + a[:, None] * self.root[g1]
         return q, root
 
+    def planted(self, piece: np.ndarray, local: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """The captured contact labels at the nearest source frame (M, 2), and where they are known (M,)."""
+        src = _source_positions(self.pieces, piece, local)
+        g = self.offset[piece] + np.clip(np.rint(src).astype(int), 0, self.size[piece] - 1)
+        return self.contacts[g], self.known[g]
+
 
 def _bake_dancer(
     plan: Plan, dancer: int, sources: _Sources, frame_counts: np.ndarray, base_xz: np.ndarray
-) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+) -> tuple[np.ndarray, np.ndarray, np.ndarray, tuple[np.ndarray, np.ndarray]]:
     pieces = _pieces(plan, dancer, sources)
     starts = np.array([p.start_count for p in pieces], dtype=float)
     ends = np.array([p.end_count for p in pieces], dtype=float)
@@ -307,6 +324,7 @@ def _bake_dancer(
     local = np.clip(frame_counts - starts[piece], 0.0, ends[piece] - starts[piece])
     timeline = _Timeline(pieces)
     rot, root = timeline.read(piece, local)
+    planted = timeline.planted(piece, local)
 
     # Blend each join: ease from the previous move's last pose over its first half count.
     window = np.minimum(DEFAULT_BLEND_COUNTS, 0.5 * (ends - starts))
@@ -334,7 +352,7 @@ def _bake_dancer(
         xz[frames] = np.asarray(transition.position(u), dtype=float).reshape(len(frames), -1, 2)[:, dancer]
     root[:, 0] += xz[:, 0]
     root[:, 2] += xz[:, 1]
-    return root, rot, xz
+    return root, rot, xz, planted
 
 
 def bake(plan: Plan, library: Library, fps: int = 30) -> BakedShow:
@@ -350,12 +368,13 @@ def bake(plan: Plan, library: Library, fps: int = 30) -> BakedShow:
     frame_counts = np.array([music.s_to_count(float(t)) for t in times])
     base_xz = np.stack([np.asarray(plan.positions(float(c)), dtype=float) for c in frame_counts])  # (F, N, 2)
     sources = _Sources(library, music.tempo_bpm, fps)
-    roots, rots, marks, joints = [], [], [], []
+    roots, rots, marks, joints, contacts = [], [], [], [], []
     for k in range(plan.n_dancers):
-        root, rot, mark = _bake_dancer(plan, k, sources, frame_counts, base_xz)
+        root, rot, mark, planted = _bake_dancer(plan, k, sources, frame_counts, base_xz)
         roots.append(root)
         rots.append(rot)
         marks.append(mark)
+        contacts.append(planted)
     root_all = np.stack(roots)
     stage = plan.stage
     radius = float(stage.body_radius_m)
@@ -366,7 +385,11 @@ def bake(plan: Plan, library: Library, fps: int = 30) -> BakedShow:
     keep_bodies_apart(root_all, mark_all, 2.0 * radius + 0.1, smooth_frames=half_count)
     roots = []
     for k in range(plan.n_dancers):
-        root, rot = root_all[k], rots[k]
+        # Planted feet stay planted through the joins and the spacing (gunbu.motion.footlock).
+        labels, known = contacts[k]
+        root, rot, used = lock_feet(SKELETON, root_all[k], rots[k], labels, known)
+        contacts[k] = (used, known)
+        rots[k] = rot
         pos, lowest = joint_positions_and_soles(SKELETON, root, rot)
         lift = np.maximum(0.0, -lowest)
         root[:, 1] += lift
@@ -382,6 +405,7 @@ def bake(plan: Plan, library: Library, fps: int = 30) -> BakedShow:
         rotations=np.stack(rots),
         energy_per_count=energy,
         frame_counts=frame_counts,
+        planted=np.stack([c[0] for c in contacts]),
     )
     baked._joint_cache.update({k: joints_all[k] for k in range(plan.n_dancers)})
     return baked

@@ -1,0 +1,99 @@
+"""Planted feet stay planted through a whole show: the foot lock after baking (issue 19, joins).
+
+Captured moves are cut from takes, put on the dancer's mark and joined to other moves; each join
+eases one pose into the next, and the mark holds the dancer where the formation wants them. Both
+would slide a planted foot. The lock is the standard clean-up of animation practice (Kovar, Schreiner
+and Gleicher, "Footskate cleanup for motion capture editing", SCA 2002): every stretch of frames in
+which a foot is planted keeps that foot where it was put down (its floor position at the first
+frame of the stretch), the hips come down where a leg could not reach (the leg keeps soft knees),
+and the legs are solved again by two-bone IK with the knees turned as captured. When the foot lifts,
+it eases from where it stood back into the move's own path over a few frames, so nothing pops.
+
+Which frames are planted comes from the moves: a captured move's own contact labels (computed when
+the library was built from foot height and speed), and for an authored move the sole's height.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from scipy.spatial.transform import Rotation
+
+from gunbu.motion.ik import LEGS, limit_hips_height, soles_of, solve_legs
+from gunbu.motion.skeleton import Skeleton
+
+# A sole this close to the floor is planted when a move carries no contact labels.
+PLANTED_SOLE_M = 0.02
+# Stretches shorter than this many frames are not locked (a touch of the floor in passing).
+MIN_FRAMES = 3
+# Frames over which a lifted foot eases from its planted place back into the move's own path.
+RELEASE_FRAMES = 6
+
+
+def planted_from_height(skeleton: Skeleton, pos: np.ndarray, glob: np.ndarray) -> np.ndarray:
+    """(T, 2) planted feet where the lowest sole point is within PLANTED_SOLE_M of the floor."""
+    soles = soles_of(skeleton, pos, glob)[..., 1].min(axis=2)
+    planted: np.ndarray = soles < PLANTED_SOLE_M
+    return planted
+
+
+def runs(mask: np.ndarray, min_frames: int = MIN_FRAMES) -> list[tuple[int, int]]:
+    """[start, end) of every run of True at least ``min_frames`` long."""
+    m = np.concatenate([[False], np.asarray(mask, dtype=bool), [False]])
+    edges = np.flatnonzero(m[1:] != m[:-1])
+    return [(int(a), int(b)) for a, b in zip(edges[::2], edges[1::2], strict=True) if b - a >= min_frames]
+
+
+def _targets(ankle: np.ndarray, planted: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Ankle targets (T, 3) for one foot and the weight (T,) of the lock in them."""
+    target = ankle.copy()
+    weight = np.zeros(len(ankle))
+    for a, b in runs(planted):
+        anchor = ankle[a, [0, 2]]
+        target[a:b, 0], target[a:b, 2] = anchor[0], anchor[1]
+        weight[a:b] = 1.0
+        # Released: ease from the planted place back into the move's own path.
+        r = min(RELEASE_FRAMES, len(ankle) - b)
+        if r > 0:
+            u = (np.arange(1, r + 1) / (r + 1))[:, None]
+            s = u * u * (3.0 - 2.0 * u)
+            target[b : b + r, [0, 2]] = (1.0 - s) * anchor[None, :] + s * ankle[b : b + r][:, [0, 2]]
+            weight[b : b + r] = np.maximum(weight[b : b + r], 1.0 - s[:, 0])
+    return target, weight
+
+
+def lock_feet(
+    skeleton: Skeleton,
+    root: np.ndarray,
+    rot: np.ndarray,
+    planted: np.ndarray | None = None,
+    known: np.ndarray | None = None,
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """(root, rotations, planted) with every planted stretch of each foot held in place; ``planted``
+    (T, 2) left/right where ``known`` (T,), elsewhere found from the soles' height (the mask used is
+    returned). Frames where no foot is locked are unchanged."""
+    pos, glob = skeleton.fk_matrices(root, rot)
+    by_height = planted_from_height(skeleton, pos, glob)
+    if planted is None:
+        planted = by_height
+    elif known is not None:
+        planted = np.where(known[:, None], planted, by_height)
+    targets = np.empty((len(root), 2, 3))
+    weights = np.zeros((len(root), 2))
+    feet: list[Rotation] = []
+    poles = np.empty((len(root), 2, 3))
+    for side, (upper, lower, foot, _toes) in enumerate(LEGS):
+        j = skeleton.index(foot)
+        targets[:, side], weights[:, side] = _targets(pos[:, j], planted[:, side])
+        feet.append(Rotation.from_matrix(glob[:, j]))
+        poles[:, side] = pos[:, skeleton.index(lower)] - pos[:, skeleton.index(upper)]
+    touched = (weights > 0).any(axis=1)
+    if not touched.any():
+        return root, rot, planted
+    f = np.flatnonzero(touched)
+    new_root = root.copy()
+    new_root[f] = limit_hips_height(skeleton, root[f], Rotation.from_quat(rot[f, 0]), targets[f])
+    new_rot = rot.copy()
+    new_rot[f] = solve_legs(
+        skeleton, new_root[f], rot[f], targets[f], [ft[f] for ft in feet], knee_poles=poles[f]
+    )
+    return new_root, new_rot, planted
