@@ -90,3 +90,66 @@ def _step_feet(
         feet.append(Rotation.from_quat(np.where((s < 1.0)[:, None], start_to_goal.as_quat(), glob[:, j])))
     root = limit_hips_height(skeleton, root, Rotation.from_quat(rot[:, 0]), targets)
     return root, solve_legs(skeleton, root, rot, targets, feet)
+
+
+# -- inertialization: the join of two captured moves (issue 19) -------------------------------------
+# A cap on how far the carried-over velocity may swing a joint within the window (rad), so a join
+# after a fast move eases out instead of overshooting.
+MAX_CARRY_RAD = 0.5
+MAX_CARRY_M = 0.05
+
+
+def _hermite(u: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """The cubic Hermite weights of the offset (1 at u=0, flat at 1) and of its velocity (0 at both)."""
+    u = np.clip(u, 0.0, 1.0)
+    return 2 * u**3 - 3 * u**2 + 1, u**3 - 2 * u**2 + u
+
+
+def angular_velocity(q_now: np.ndarray, q_before: np.ndarray, dt: float) -> np.ndarray:
+    """Per-joint angular velocity (..., 3) per unit of ``dt`` from two poses ``dt`` apart (left-multiplied)."""
+    shape = q_now.shape[:-1]
+    rel = Rotation.from_quat(q_now.reshape(-1, 4)) * Rotation.from_quat(q_before.reshape(-1, 4)).inv()
+    value: np.ndarray = rel.as_rotvec().reshape(*shape, 3) / dt
+    return value
+
+
+def inertialize(
+    rot: np.ndarray,
+    root: np.ndarray,
+    u: np.ndarray,
+    join: np.ndarray,
+    window: np.ndarray,
+    prev: tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray],
+    nxt: tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray],
+) -> tuple[np.ndarray, np.ndarray]:
+    """Frames of the next moves eased out of the previous ones by inertialization (Bollo,
+    "Inertialization: high-performance animation transitions in Gears of War", GDC 2018): the next
+    move plays unchanged and the difference at the join — of pose and of velocity — decays to zero
+    over the window (a cubic, flat at its end), so a join neither pops nor freezes the new move the
+    way a cross-fade does.
+
+    ``rot`` (M, J, 4), ``root`` (M, 3): the next moves at M frames, ``u`` (M,) each frame's place in
+    its window 0..1, ``join`` (M,) its join (an index into the K joins); per join ``window`` (K,) in
+    counts, and ``prev`` / ``nxt`` (pose (K, J, 4), angular velocity (K, J, 3) per count, root (K, 3),
+    root velocity (K, 3) per count) of the previous move at its end and of the next at its start.
+    """
+    q_prev, w_prev, r_prev, v_prev = prev
+    q_next, w_next, r_next, v_next = nxt
+    k, j = q_prev.shape[:2]
+    offset = (
+        (Rotation.from_quat(q_prev.reshape(-1, 4)) * Rotation.from_quat(q_next.reshape(-1, 4)).inv())
+        .as_rotvec()
+        .reshape(k, j, 3)
+    )
+    carry = (w_prev - w_next) * window[:, None, None]
+    norm = np.linalg.norm(carry, axis=2, keepdims=True)
+    carry *= np.minimum(1.0, MAX_CARRY_RAD / np.maximum(norm, 1e-12))
+    root_carry = (v_prev - v_next) * window[:, None]
+    rn = np.linalg.norm(root_carry, axis=1, keepdims=True)
+    root_carry *= np.minimum(1.0, MAX_CARRY_M / np.maximum(rn, 1e-12))
+    h0, h1 = _hermite(u)
+    rv = offset[join] * h0[:, None, None] + carry[join] * h1[:, None, None]
+    m = rot.shape[0]
+    out_rot = (Rotation.from_rotvec(rv.reshape(-1, 3)) * Rotation.from_quat(rot.reshape(-1, 4))).as_quat()
+    out_root = root + (r_prev - r_next)[join] * h0[:, None] + root_carry[join] * h1[:, None]
+    return out_rot.reshape(m, j, 4), out_root

@@ -30,7 +30,7 @@ import numpy as np
 from gunbu.choreo.model import Plan, TransitionSpan
 from gunbu.errors import DataError, InputError
 from gunbu.motion import SKELETON, Clip, Library, Skeleton
-from gunbu.motion.blend import DEFAULT_BLEND_COUNTS
+from gunbu.motion.blend import DEFAULT_BLEND_COUNTS, angular_velocity, inertialize
 from gunbu.motion.footlock import lock_feet
 from gunbu.motion.ik import soles_of
 from gunbu.motion.travel import TravelPlan, deform, plan_travel
@@ -313,6 +313,36 @@ class _Timeline:
         return self.contacts[g], self.known[g]
 
 
+# Counts between the two poses that give a move's velocity at a join.
+VELOCITY_COUNTS = 0.1
+
+
+def _inertialized(
+    timeline: _Timeline,
+    piece: np.ndarray,
+    local: np.ndarray,
+    window: np.ndarray,
+    starts: np.ndarray,
+    ends: np.ndarray,
+    rot: np.ndarray,
+    root: np.ndarray,
+) -> tuple[np.ndarray, np.ndarray]:
+    """The join frames of ``piece`` eased out of the piece before by :func:`inertialize`."""
+    joins, at = np.unique(piece, return_inverse=True)
+    prev = joins - 1
+    d = np.minimum(VELOCITY_COUNTS, 0.5 * (ends - starts))
+    span = ends[prev] - starts[prev]
+    q1, r1 = timeline.read(prev, span)
+    q0, r0 = timeline.read(prev, span - d[prev])
+    n0, s0 = timeline.read(joins, np.zeros(len(joins)))
+    n1, s1 = timeline.read(joins, d[joins])
+    dp, dn = d[prev][:, None], d[joins][:, None]
+    before = (q1, angular_velocity(q1, q0, 1.0) / dp[..., None], r1, (r1 - r0) / dp)
+    after = (n0, angular_velocity(n1, n0, 1.0) / dn[..., None], s0, (s1 - s0) / dn)
+    win = np.minimum(DEFAULT_BLEND_COUNTS, 0.5 * (ends - starts))[joins]
+    return inertialize(rot, root, local / window, at.ravel(), win, before, after)
+
+
 def _bake_dancer(
     plan: Plan, dancer: int, sources: _Sources, frame_counts: np.ndarray, base_xz: np.ndarray
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray, tuple[np.ndarray, np.ndarray]]:
@@ -326,15 +356,13 @@ def _bake_dancer(
     rot, root = timeline.read(piece, local)
     planted = timeline.planted(piece, local)
 
-    # Blend each join: ease from the previous move's last pose over its first half count.
+    # Blend each join over the next move's first half count: inertialization (gunbu.motion.blend).
     window = np.minimum(DEFAULT_BLEND_COUNTS, 0.5 * (ends - starts))
     join = (piece > 0) & (local < window[piece])
     if join.any():
-        prev = piece[join] - 1
-        prev_rot, prev_root = timeline.read(prev, ends[prev] - starts[prev])
-        s = smoothstep(local[join] / window[piece[join]])
-        rot[join] = lerp_rotations(prev_rot, rot[join], s)
-        root[join] = (1.0 - s)[:, None] * prev_root + s[:, None] * root[join]
+        rot[join], root[join] = _inertialized(
+            timeline, piece[join], local[join], window[piece[join]], starts, ends, rot[join], root[join]
+        )
 
     xz = base_xz[:, dancer].copy()
     for i, p in enumerate(pieces):
