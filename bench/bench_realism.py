@@ -10,10 +10,11 @@ pose distances in 3-second windows, and diversity):
   sFM, same conversion). A generated show can at best come close to this;
 - **library moves**: the library's whole eights (and its basic moves looped), the best a planner
   drawing from the library could do;
-- **shows**: Gunbu's planner with the keyframed library (today's default) and with the AIST++
-  library (today's planner, before the style-aware planning of issue 19 part 6), and the random
-  baseline (``gunbu.metrics.baseline``), on RWC dev songs, 5 dancers;
-- physical sanity of each: foot skating (Lodge), floor penetration, joint limits.
+- **shows**: Gunbu's default show (the AIST++ moves, ``--style auto``), the same planner with
+  ``--library keyframed``, and the random baseline (``gunbu.metrics.baseline``), on RWC dev songs,
+  5 dancers;
+- physical sanity of each: foot skating (Lodge, every low foot), foot skating on planted frames (the
+  moves' contact labels, shows only), floor penetration, joint limits.
 
     .venv/bin/python bench/bench_realism.py              # 4 songs
     .venv/bin/python bench/bench_realism.py --songs 2
@@ -98,6 +99,9 @@ def library_items() -> list[tuple[np.ndarray, float, np.ndarray]]:
     return out
 
 
+PLANTED: dict[str, list[float]] = {}
+
+
 def show_items(
     songs: list[Path], kind: str, dancers: int = 5
 ) -> tuple[list[tuple[np.ndarray, float, np.ndarray]], float]:
@@ -113,15 +117,21 @@ def show_items(
     t0 = time.perf_counter()
     for song in songs:
         music = analyze(song)
-        library = Library.load("aist" if kind == "aist" else "keyframed")
+        library = Library.vocabulary("aist" if kind == "aist" else "keyframed")
         p = (
             baseline_plan("random", music, dancers, library, Stage(), 0)
             if kind == "random"
             else make_plan(music, dancers, library, Stage(), 0)
         )
         baked = bake(p, library, fps=30)
+        from gunbu.metrics.contact import planted_skating_ratio
+
         for d in range(dancers):
             out.append((baked.joint_positions(d), float(baked.fps), baked.rotations[d]))
+            if baked.planted is not None:
+                PLANTED.setdefault(kind, []).append(
+                    planted_skating_ratio(baked.joint_positions(d), baked.planted[d], baked.fps)
+                )
     return out, time.perf_counter() - t0
 
 
@@ -177,14 +187,16 @@ def main(argv: list[str] | None = None) -> int:
     add("library moves (whole eights, looped basic moves)", library_items())
     songs = pick_songs(args.songs)
     for kind, label in (
-        ("keyframed", "Gunbu show, keyframed library (today's default)"),
-        ("aist", "Gunbu show, AIST++ library, today's planner"),
+        ("aist", "Gunbu show, default (AIST++ moves, --style auto)"),
+        ("keyframed", "Gunbu show, --library keyframed"),
         ("random", "random baseline (keyframed library)"),
     ):
         if not songs:
             break
         items, secs = show_items(songs, kind)
         add(label, items)
+        if kind in PLANTED:
+            results[label]["planted_skating_ratio"] = float(np.nanmean(PLANTED[kind]))
     floor = results["floor: real dance (library sources) vs held-out"]
     lines = [
         "## Realism",
@@ -198,8 +210,8 @@ def main(argv: list[str] | None = None) -> int:
         + (", ".join(s.stem for s in songs) if songs else "none (no RWC songs)")
         + ", 5 dancers, seed 0.",
         "",
-        "| motion | windows | kinetic FID | × floor | pose FID | × floor | diversity | × floor | foot skating | floor pen. (cm) | joint limits |",
-        "|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|",
+        "| motion | windows | kinetic FID | × floor | pose FID | × floor | diversity | × floor | foot skating | on planted frames | floor pen. (cm) | joint limits |",
+        "|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|",
     ]
     for label, r in results.items():
         kin_ratio = r["kinetic_fid"] / floor["kinetic_fid"]
@@ -211,6 +223,7 @@ def main(argv: list[str] | None = None) -> int:
             f"{'—' if ref_row else fmt(kin_ratio, '{:.2f}')} | {'—' if ref_row else fmt(r['pose_fid'])} | "
             f"{'—' if ref_row else fmt(pose_ratio, '{:.2f}')} | {fmt(r['diversity'], '{:.2f}')} | "
             f"{fmt(div_ratio, '{:.2f}')} | {r['foot_skating_ratio']:.1%} | "
+            f"{fmt(100 * r.get('planted_skating_ratio', float('nan')), '{:.1f} %')} | "
             f"{r['floor_penetration_max_cm']:.1f} | {r['joint_limit_share']:.2%} |"
         )
     lines += [
