@@ -88,3 +88,18 @@ def test_a_damaged_store_is_one_error_naming_the_file(tmp_path: Path) -> None:
     np.save(d / "frames.npy", np.zeros((5, 3), np.int16))
     with pytest.raises(DataError, match="frames.npy"):
         read_store(d)
+
+
+def test_a_part_of_the_captured_library_reads_join_frames_without_decoding():
+    lib = Library.vocabulary("aist")
+    names = [n for n in lib.names() if n.startswith("aist_lock")][:4] + [
+        n for n in lib.names() if n.endswith("_mirror")
+    ][:2]
+    part = lib.subset(names)
+    assert part.names() == sorted(names) and part is lib.subset(reversed(names))
+    for n, (root, rot, cpf) in zip(names, part.join_frames(names), strict=True):
+        clip = lib.get(n)
+        idx = [0, 1, clip.n_frames - 2, clip.n_frames - 1]
+        assert np.allclose(root, clip.root_pos[idx]) and np.allclose(rot, clip.rotations[idx])
+        assert cpf == clip.counts / (clip.n_frames - 1)
+    assert "finish_point" in lib.names()  # the keyframed finishing poses come with the captured moves

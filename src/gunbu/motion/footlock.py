@@ -27,6 +27,8 @@ PLANTED_SOLE_M = 0.02
 MIN_FRAMES = 3
 # Frames over which a lifted foot eases from its planted place back into the move's own path.
 RELEASE_FRAMES = 6
+# How much of the toes' direction the knee's bend direction takes (enough to bend a straight leg).
+POLE_TOES = 0.05
 
 
 def planted_from_height(skeleton: Skeleton, pos: np.ndarray, glob: np.ndarray) -> np.ndarray:
@@ -85,7 +87,10 @@ def lock_feet(
         j = skeleton.index(foot)
         targets[:, side], weights[:, side] = _targets(pos[:, j], planted[:, side])
         feet.append(Rotation.from_matrix(glob[:, j]))
-        poles[:, side] = pos[:, skeleton.index(lower)] - pos[:, skeleton.index(upper)]
+        # The knee bends as captured; a straight leg bends toward its toes (knee over toes).
+        forward = glob[:, j, :, 2].copy()
+        forward[:, 1] = 0.0
+        poles[:, side] = pos[:, skeleton.index(lower)] - pos[:, skeleton.index(upper)] + POLE_TOES * forward
     touched = (weights > 0).any(axis=1)
     if not touched.any():
         return root, rot, planted

@@ -1,0 +1,59 @@
+"""The foot lock after baking (gunbu.motion.footlock) and the inertialized join (gunbu.motion.blend)."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from gunbu.motion import SKELETON
+from gunbu.motion.blend import inertialize
+from gunbu.motion.footlock import lock_feet, runs
+
+
+def _standing(frames: int) -> tuple[np.ndarray, np.ndarray]:
+    root = np.tile([0.0, 0.93, 0.0], (frames, 1))
+    rot = np.zeros((frames, SKELETON.n_joints, 4))
+    rot[..., 3] = 1.0
+    return root, rot
+
+
+def test_runs_finds_stretches():
+    assert runs(np.array([0, 1, 1, 1, 0, 1, 0, 1, 1, 1, 1], bool)) == [(1, 4), (7, 11)]
+
+
+def test_a_planted_foot_stays_where_it_was_put_down():
+    root, rot = _standing(40)
+    root[:, 0] = np.linspace(0.0, 0.2, 40)  # the whole body drifts 20 cm: both feet would slide
+    planted = np.zeros((40, 2), bool)
+    planted[:30] = True
+    new_root, new_rot, used = lock_feet(SKELETON, root, rot, planted, np.ones(40, bool))
+    j = SKELETON.index("leftFoot")
+    before = SKELETON.fk(root, rot)[:, j]
+    after = SKELETON.fk(new_root, new_rot)[:, j]
+    assert np.ptp(before[:30, 0]) > 0.1
+    assert np.abs(after[:30, [0, 2]] - after[0, [0, 2]]).max() < 0.005  # held in place
+    assert np.abs(after[-1] - before[-1]).max() < 0.01  # released back into the move's own path
+    assert used[:30].all()
+
+
+def test_inertialization_starts_at_the_previous_pose_and_ends_on_the_next_move():
+    rng = np.random.default_rng(0)
+    j = SKELETON.n_joints
+    q_prev = rng.normal(size=(1, j, 4))
+    q_prev /= np.linalg.norm(q_prev, axis=2, keepdims=True)
+    nxt = np.zeros((5, j, 4))
+    nxt[..., 3] = 1.0
+    zero_w = np.zeros((1, j, 3))
+    u = np.array([0.0, 0.25, 0.5, 0.75, 1.0])
+    rot, root = inertialize(
+        nxt,
+        np.zeros((5, 3)),
+        u,
+        np.zeros(5, int),
+        np.array([0.5]),
+        (q_prev, zero_w, np.array([[0.1, 0.0, 0.0]]), np.zeros((1, 3))),
+        (nxt[:1], zero_w, np.zeros((1, 3)), np.zeros((1, 3))),
+    )
+    same = np.abs(np.sum(rot[0] * q_prev[0], axis=1))
+    assert np.allclose(same, 1.0, atol=1e-9)
+    assert np.allclose(np.abs(rot[-1, :, 3]), 1.0) and np.allclose(root[-1], 0.0)
+    assert root[0, 0] == 0.1 and 0.0 < root[2, 0] < 0.1
