@@ -320,7 +320,7 @@ def _generate(args: argparse.Namespace, progress: Progress) -> None:
         seed=args.seed,
         fps=args.fps,
         lights=args.lights == "on",
-        library=_builtin_library(args.library),
+        library=_builtin_library(args.library) or "aist",
         library_dir=None if _builtin_library(args.library, None) else Path(args.library),
         style=args.style,
         audio=args.audio,

@@ -176,7 +176,8 @@ def _swap(tl: Timeline, i: int, new: str, why: str) -> Decision:
 def _jump_budget(
     tl: Timeline, k: int, swapper: _Swapper, sr: StaminaRules, transitions: list[TransitionSpan]
 ) -> list[Decision]:
-    info, out = swapper.info, []
+    info = swapper.info
+    out: list[Decision] = []
     limit = sr.max_jump_share + 1e-9
     while True:
         idx = _slots_of(tl, k)
@@ -230,7 +231,8 @@ def _jump_budget(
 
 
 def _breaths(tl: Timeline, k: int, swapper: _Swapper, sr: StaminaRules) -> list[Decision]:
-    info, out = swapper.info, []
+    info = swapper.info
+    out: list[Decision] = []
     idx = _slots_of(tl, k)
     energy = np.zeros(tl.n_counts)
     for i in idx:

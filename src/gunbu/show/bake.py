@@ -282,7 +282,7 @@ class _Timeline:
             self.block[i] = uniq[key]
         self.rotations = np.concatenate(blocks_rot)
         self.root = np.concatenate(blocks_root)
-        first = {}
+        first: dict[int, _Source] = {}
         for p in pieces:
             first.setdefault(id(p.source), p.source)
         sources = list(first.values())
