@@ -8,6 +8,7 @@ from pathlib import Path
 
 from gunbu.errors import InputError
 from gunbu.formats import AUDIO_NAMES, is_audio
+from gunbu.genres import parse_style
 from gunbu.limits import MAX_SONG_S, check_recording
 
 
@@ -17,7 +18,9 @@ class ShowOptions:
     seed: int = 0
     fps: int = 30
     lights: bool = True
-    library_dir: Path | None = None
+    library: str = "aist"  # the built-in library danced: aist (motion capture) or keyframed
+    library_dir: Path | None = None  # a folder of the user's own moves, added to it
+    style: str = "auto"  # the genres of the captured library: auto or GENRE[,GENRE…]
     audio: Path | None = None
     audio_offset_s: float = 0.0
     no_audio: bool = False
@@ -63,6 +66,9 @@ def check_options(opts: ShowOptions) -> None:
         raise InputError(
             f"--names: give at most {opts.dancers} names of 1 to 24 characters, separated by commas"
         )
+    parse_style(opts.style)  # an unknown genre is one line, before any work
+    if opts.library not in ("aist", "keyframed"):
+        raise InputError(f"--library {opts.library}: not a built-in library (aist, keyframed) nor a folder")
     if opts.library_dir is not None:
         from gunbu.motion import Library  # 0.5 s to import: only when a --library is given
 

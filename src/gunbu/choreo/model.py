@@ -65,6 +65,13 @@ class TransitionSpan:
     travel_move: str
     transition: Transition
     reason: str = ""
+    # How they travel: the travel move's stepping family (walk, step_touch, slide, jump; issue 19)
+    # or, for an authored move, its travel kind. Empty: read from the move's name (jump_…, walk_…).
+    travel_kind: str = ""
+
+    @property
+    def kind(self) -> str:
+        return self.travel_kind or self.travel_move.split("_", 1)[0]
 
     @property
     def n_counts(self) -> int:
@@ -92,6 +99,7 @@ class Plan:
     formations: list[FormationSpan]
     transitions: list[TransitionSpan]
     decisions: list[Decision] = field(default_factory=list)
+    style: tuple[str, ...] = ()  # the genres of the captured library danced (issue 19); () for authored moves
     _by_dancer: dict[int, list[MoveSlot]] = field(default_factory=dict, init=False, repr=False, compare=False)
 
     @property

@@ -28,6 +28,8 @@ from gunbu.choreo.model import Plan
 from gunbu.choreo.placement import place_key_motions
 from gunbu.choreo.rules import Rules, default_rules
 from gunbu.choreo.sections import design_sections
+from gunbu.choreo.stamina import keep_stamina
+from gunbu.choreo.style import choose_style, style_vocabulary
 from gunbu.choreo.texture import read_textures
 from gunbu.choreo.timeline import Timeline
 from gunbu.errors import InputError
@@ -45,21 +47,30 @@ def plan(
     stage: Stage,
     seed: int = 0,
     rules: Rules | None = None,
+    style: str | tuple[str, ...] | None = "auto",
 ) -> Plan:
-    """The whole choreography of ``music`` for ``n_dancers`` (METHOD §3.1's five steps)."""
+    """The whole choreography of ``music`` for ``n_dancers`` (METHOD §3.1's five steps).
+
+    ``style``: the genres of a captured library to dance (``"pop,lock"``), or ``"auto"`` (from the
+    song's tempo and intensity, :mod:`~gunbu.choreo.style`); a library without genres ignores it.
+    """
     n = check_dancers(n_dancers)  # step 1
     check_music(music)
     rules = rules or default_rules()
+    genres, style_decision = choose_style(music, style, library, rules)
+    library = style_vocabulary(library, genres, rules)
     ctx = PlanContext(music, n, stage, move_table(library), rules, seed)
     designs = design_sections(read_textures(music, rules), ctx)  # steps 2 and 3(a)
     fp = choose_formations(designs, ctx)  # steps 3(b) and 4
     tl = Timeline(n, music.n_counts)
-    decisions = list(fp.decisions)
+    decisions = list(fp.decisions) + ([style_decision] if style_decision else [])
     decisions += place_key_motions(tl, designs, fp.spans, fp.transitions, ctx)
     graph = library.move_graph()
     returns = hook_sources(designs, rules)
     fill_timeline(tl, designs, graph, ctx, skip=set(returns))  # step 5
     decisions += repeat_hooks(tl, designs, returns, graph, ctx)
+    transitions = list(fp.transitions)
+    decisions += keep_stamina(tl, graph, ctx, transitions)  # Gunbu: jump budget and breaths (issue 18 item 4)
     decisions.sort(key=lambda x: (x.start_count, x.end_count, x.rule))
     return Plan(
         n_dancers=n,
@@ -68,8 +79,9 @@ def plan(
         seed=int(seed),
         slots=sorted(tl.slots, key=lambda s: (s.dancer, s.start_count)),
         formations=fp.spans,
-        transitions=fp.transitions,
+        transitions=transitions,
         decisions=decisions,
+        style=genres,
     )
 
 

@@ -32,6 +32,9 @@ class SectionTexture:
     drum: Repetition | None  # METHOD §4.2 song 2: moves whose hits follow the drum pattern
     drum_starts: tuple[int, ...]
     ending: Accent | None  # METHOD §3.2(1): the end of the song is an accent (finishing pose)
+    # Gunbu (issue 18 item 4, mood): a part quieter than the song's median count is calm: no jumps
+    # travel into it.
+    calm: bool = False
 
     @property
     def label(self) -> str:
@@ -135,6 +138,12 @@ def split_points(section: Section, music: MusicAnalysis, long_counts: int) -> li
     return points
 
 
+def _calm(intensity: np.ndarray, section: Section) -> bool:
+    """A section quieter than the song's median count (issue 18 item 4: no jumps travel into it)."""
+    seg = intensity[section.start_count : section.end_count]
+    return bool(seg.size) and float(seg.mean()) < float(np.median(intensity))
+
+
 def read_textures(music: MusicAnalysis, rules: Rules) -> list[SectionTexture]:
     """One texture per section (two for a long section), covering counts 0..n_counts in order."""
     intensity = np.asarray(music.intensity, dtype=float)
@@ -198,6 +207,7 @@ def read_textures(music: MusicAnalysis, rules: Rules) -> list[SectionTexture]:
                     drum=drum,
                     drum_starts=drum_starts,
                     ending=ending,
+                    calm=_calm(intensity, section),
                 )
             )
     return out
