@@ -21,6 +21,14 @@ from gunbu.choreo.model import Decision, FormationSpan, TransitionSpan
 from gunbu.choreo.rules import Rules, WideRules, counts_text
 from gunbu.choreo.sections import SectionDesign, shape_list
 from gunbu.choreo.seeding import rng_for
+from gunbu.choreo.staging import (
+    Centre,
+    acceptable,
+    audience_pool,
+    design_timing,
+    music_counts,
+    placed_in_depth,
+)
 from gunbu.choreo.travel import choose_travel_move, local_tempo_bpm, rank_travel_kinds, travel_counts
 from gunbu.stage import Formation, Stage, Transition, patterns, plan_transition
 
@@ -92,14 +100,16 @@ def free_travel_counts(b: int, t_max: int, key_spans: list[tuple[int, int, int]]
 def reachable_transition(
     here: np.ndarray, tries: list[list[Formation]], stage: Stage, reach_m: float
 ) -> tuple[Transition | None, int, int]:
-    """METHOD eq. (1) among the candidates whose longest path is within ``reach_m``: the best candidate
-    out of reach is dropped and eq. (1) asked again, first on ``tries[0]``, then on the wider lists.
-    Returns (transition, number of candidates in its list, index of that list) or (None, 0, len(tries))."""
+    """METHOD eq. (1) among the candidates whose longest path is within ``reach_m`` and that keep every
+    guarantee (no crossing, clearance, nobody hidden on arrival): the best candidate that fails is
+    dropped and eq. (1) asked again, first on ``tries[0]``, then on the wider lists. No small shifts are
+    searched: a formation stands where the choreographer placed it. Returns (transition, number of
+    candidates in its list, index of that list) or (None, 0, len(tries))."""
     for i, cands in enumerate(tries):
         left = list(cands)
         while left:
-            tr = plan_transition(here, left, stage)
-            if float(tr.longest_distance_m) <= reach_m:
+            tr = plan_transition(here, left, stage, shift_m=0.0)
+            if float(tr.longest_distance_m) <= reach_m and acceptable(tr, stage):
                 return tr, len(cands), i
             gone = tr.formation.pattern
             rest = [c for c in left if c.pattern != gone]
@@ -153,7 +163,14 @@ class _Chooser:
             ctx.seed,
         )
         # The pattern library for n dancers, read once (it holds a pattern of every shape family).
-        self.pool = widened(list(patterns(n, stage)), stage, n, rules.formation.wide)
+        self.pool = audience_pool(
+            widened(list(patterns(n, stage)), stage, n, rules.formation.wide), stage, rules
+        )
+        energies = sorted(d.texture.energy for d in designs)
+        self.energy_median = float(np.median(energies))
+        self.energy_high = float(np.quantile(energies, 0.75)) if len(energies) > 3 else 2.0
+        self.centre = Centre(n, rules.formation.audience.featured_step_m)
+        self.design_turn = 0
         self.same_m = rules.formation.same_places_m
         self.min_hold = rules.structure.min_hold_counts
         self.min_travel = rules.travel.min_counts
@@ -171,12 +188,18 @@ class _Chooser:
     def open(self, d0: SectionDesign) -> None:
         rng = rng_for(self.seed, "formation", d0.key)
         cands = candidates(self.pool, d0.shapes, rng, self.limit, None)
-        first = cands[int(rng.integers(len(cands)))]
+        first, depth_why = placed_in_depth(
+            cands[int(rng.integers(len(cands)))], d0.texture.label, self.stage, self.rules
+        )
         order = alloc.stage_order(first.positions)
         # Dancer 1 stands on the audience's left: number the first formation's places as the audience reads them.
         self.current = first.with_positions(np.asarray(first.positions, dtype=float)[order])
         self.spans.append((0, self.current, f"{d0.texture.label}: {first.name} ({d0.shape_rule})"))
-        self.decisions.append(Decision(0, 0, "formation", f"opening formation {first.name}; {d0.shape_rule}"))
+        where = f"; {depth_why}" if depth_why else ""
+        self.decisions.append(
+            Decision(0, 0, "formation", f"opening formation {first.name}; {d0.shape_rule}{where}")
+        )
+        self.centre.record(np.asarray(self.current.positions, dtype=float), self.stage)
         if d0.texture.label in self.repeat_labels:
             self.hook_formation[d0.texture.label] = first
 
@@ -200,6 +223,13 @@ class _Chooser:
         if offer is None:
             return
         tries, variation = offer
+        # Each section stands at its own depth (rules [formation.audience.depth]); a returning hook
+        # already stands where it stood.
+        depth_why: dict[str, str] = {}
+        if hook is None:
+            placed = [[placed_in_depth(f, label, self.stage, self.rules) for f in lst] for lst in tries]
+            depth_why = {g.name: why for lst in placed for g, why in lst if why}
+            tries = [[g for g, _ in lst] for lst in placed]
         tr, n_cands, wide = reachable_transition(here, tries, self.stage, reach_m)
         if tr is None:
             self.held(
@@ -228,6 +258,16 @@ class _Chooser:
                 f"{tr.formation.name} by eq. (1) among {n_cands} patterns within {reach_m:.1f} m: no "
                 f"{shape_list(d.shapes)} formation is reachable in the {t_free} counts free to travel"
             )
+        if tr.formation.name in depth_why:
+            shape_why += f", {depth_why[tr.formation.name]}"
+        featured = label in self.rules.formation.audience.featured_labels
+        tr, who, centre_why = self.centre.rotate(here, tr, self.stage, reach_m, featured)
+        self.centre.record(tr.end, self.stage)
+        if centre_why:
+            shape_why += f"; {centre_why}"
+        if featured and who is not None and "featured" in centre_why:
+            self.centre.featured[who] += 1
+            self.decisions.append(Decision(b, d.end_count, "featured", f"{label}: {centre_why}", (who,)))
         self.travel(d, tr, t_free, arrive, shape_why, rng)
 
     def travel_window(self, d: SectionDesign) -> tuple[int, int] | None:
@@ -332,7 +372,15 @@ class _Chooser:
         """Commit the change to ``tr.formation``: the travel's counts and move, the decisions."""
         b, label, n = d.start_count, d.texture.label, self.n
         longest = float(tr.longest_distance_m)
-        t = max(self.min_travel, min(travel_counts(longest, self.rules), t_free))
+        t, counts_why = music_counts(
+            d.texture.energy,
+            self.energy_median,
+            self.energy_high,
+            travel_counts(longest, self.rules),
+            t_free,
+            self.rules,
+        )
+        tr, design, self.design_turn = design_timing(tr, t, self.stage, self.rules, self.design_turn, label)
         tempo = local_tempo_bpm(self.music.counts_s, b, self.music.tempo_bpm)
         m_per_count = longest / t
         kinds = rank_travel_kinds(tempo, d.texture.energy, m_per_count, self.rules)
@@ -363,7 +411,12 @@ class _Chooser:
                 arrive - t,
                 arrive,
                 "travel",
-                f"{move}: {why_travel}; everybody travels the same counts, arriving {when} (METHOD §3.4)",
+                f"{move}: {why_travel}; {counts_why}; "
+                + (
+                    f"everybody travels the same counts, arriving {when} (METHOD §3.4)"
+                    if design == "together"
+                    else f"staged as a {tr.note} (the last arriving {when})"
+                ),
                 tuple(range(n)),
             )
         )

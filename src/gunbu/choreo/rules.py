@@ -75,12 +75,32 @@ class WideRules:
 
 
 @dataclass(frozen=True)
+class AudienceRules:
+    asymmetric_shapes: tuple[str, ...]
+    depth: Mapping[str, float]
+    featured_labels: tuple[str, ...]
+    featured_step_m: float
+
+
+@dataclass(frozen=True)
+class TimingRules:
+    designs: tuple[str, ...]
+    unison_labels: tuple[str, ...]
+    calm_counts: int
+    lively_counts: int
+    brisk_counts: int
+    min_move_counts: int
+
+
+@dataclass(frozen=True)
 class FormationRules:
     max_candidates: int
     same_places_m: float
     min_change_m_per_dancer: float
     shapes: Mapping[str, tuple[str, ...]]
     wide: WideRules
+    audience: AudienceRules
+    timing: TimingRules
 
     def __post_init__(self) -> None:
         missing = [k for k in SHAPE_KINDS if k not in self.shapes]

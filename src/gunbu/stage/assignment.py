@@ -28,24 +28,35 @@ class Option:
     order: int
 
 
-def assign(current: np.ndarray, f: Formation, order: int) -> Option:
+def assign(current: np.ndarray, f: Formation, order: int, pin: tuple[int, int] | None = None) -> Option:
+    """Eq. (1)'s optimal assignment; with ``pin = (dancer, place)`` that dancer takes that place and the
+    others the optimum of the rest (a choreographer's choice of who stands where, e.g. front centre)."""
     cost = cdist(current, f.positions)
-    rows, cols = linear_sum_assignment(cost)
+    if pin is None:
+        rows, cols = linear_sum_assignment(cost)
+    else:
+        d, place = pin
+        others = np.delete(np.arange(len(current)), d)
+        free = np.delete(np.arange(f.n), place)
+        r, c = linear_sum_assignment(cost[np.ix_(others, free)])
+        rows, cols = np.append(others[r], d), np.append(free[c], place)
     assignment = np.empty(len(current), dtype=int)
     assignment[rows] = cols
     return Option(f, assignment, float(cost[rows, cols].sum()), order)
 
 
-def uncross(current: np.ndarray, opt: Option, max_swaps: int) -> int:
+def uncross(current: np.ndarray, opt: Option, max_swaps: int, keep: int | None = None) -> int:
     """Swap the targets of crossing pairs (never lengthens the total for proper crossings and keeps it
     for collinear ties); return the crossings left.  After a swap only the two dancers' paths are
-    re-tested against everyone."""
+    re-tested against everyone. Dancer ``keep`` (a pinned place) is never swapped."""
     targets = opt.formation.positions
     pairs = {(int(i), int(j)) for i, j in crossing_pairs(current, targets[opt.assignment])}
     n = len(current)
     for _ in range(max_swaps):
+        if keep is not None:
+            pairs = {p for p in pairs if keep not in p}
         if not pairs:
-            return 0
+            return len(crossing_pairs(current, targets[opt.assignment])) if keep is not None else 0
         i, j = min(pairs)
         before = np.linalg.norm(current[[i, j]] - targets[opt.assignment[[i, j]]], axis=1).sum()
         opt.assignment[[i, j]] = opt.assignment[[j, i]]

@@ -39,3 +39,27 @@ class TransitionParams:
 TRANSITION: TransitionParams = from_table(
     TransitionParams, packaged_toml("stage/transition.toml"), "gunbu/data/stage/transition.toml"
 )
+
+
+@dataclass(frozen=True)
+class ViewParams:
+    distance_m: float
+    body_widths: float
+    min_depth_gap_m: float
+
+
+@dataclass(frozen=True)
+class WindowParams:
+    max_dancers: int
+    margin_m: float
+
+
+@dataclass(frozen=True)
+class AudienceParams:
+    view: ViewParams
+    windows: WindowParams
+
+
+AUDIENCE: AudienceParams = from_table(
+    AudienceParams, packaged_toml("stage/audience.toml"), "gunbu/data/stage/audience.toml"
+)

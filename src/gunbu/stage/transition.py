@@ -22,6 +22,7 @@ from typing import Any
 import numpy as np
 
 from gunbu.errors import InputError
+from gunbu.stage.audience import front_centre_place
 from gunbu.stage.assignment import Option, assign, uncross, variants
 from gunbu.stage.model import Formation, Stage
 from gunbu.stage.params import TRANSITION
@@ -231,3 +232,30 @@ def plan_transition(
 
 def _repaired(cur: np.ndarray, r: Repaired) -> Transition:
     return _build(cur, r.option, r.fix, 0, window=r.window, detour=r.detour, note=r.note)
+
+
+def plan_pinned(current: np.ndarray, formation: Formation, stage: Stage, dancer: int) -> Transition | None:
+    """The transition to ``formation`` (or its mirror) with ``dancer`` on its front-centre place and eq. (1)
+    for everybody else, when that keeps every guarantee: no crossing paths, clearance (short staggers
+    or swings allowed, never a swap that would take the place away). None otherwise."""
+    cur = _validate(current, [formation], stage)
+    need = stage.min_clearance_m - 1e-9
+    best: Transition | None = None
+    for k, f in enumerate(variants([formation], stage, 0.0)):
+        place = front_centre_place(f.positions, stage)
+        if place is None:
+            continue
+        opt = assign(cur, f, k, pin=(dancer, place))
+        if uncross(cur, opt, 4 * len(cur), keep=dancer):
+            continue
+        end = f.positions[opt.assignment]
+        if min_clearance(cur, end) >= need:
+            tr = _build(cur, opt, "none", 0)
+        else:
+            fixed = fix_motion(cur, opt, stage, need, stagger=True, curve=True, swap=False)
+            if fixed is None:
+                continue
+            tr = _repaired(cur, fixed)
+        if best is None or tr.total_distance_m < best.total_distance_m:
+            best = tr
+    return best

@@ -1,0 +1,158 @@
+"""Staging the formations for the house (Gunbu's, beyond METHOD §3.3–3.4).
+
+What a choreographer adds to eq. (1)'s formation timeline, each number in rules.toml
+``[formation.audience]`` and ``[formation.timing]``:
+
+- every formation is opened into windows (nobody hidden from the front-centre seat,
+  :mod:`gunbu.stage.audience`) and kept mirror symmetric unless its shape is asymmetric by nature;
+- each section stands at its own depth (the chorus forward, the intro and the bridge back);
+- the front-centre place goes round the group, or to the featured dancer, who steps out of the group
+  while it frames them;
+- travels take the counts the music gives them (a calm passage glides, an energetic one snaps) and
+  are staged: ripples, the front row first, peel-offs (:mod:`gunbu.stage.timing`).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from gunbu.choreo.rules import Rules
+from gunbu.stage import Formation, Stage, Transition
+from gunbu.stage.audience import audience_ready, front_centre_place, hidden_mask, open_windows
+from gunbu.stage.timing import designed
+from gunbu.stage.transition import plan_pinned
+
+
+def audience_pool(pool: list[Formation], stage: Stage, rules: Rules) -> list[Formation]:
+    """The pattern pool opened into windows, mirror symmetric unless the shape is asymmetric by rule."""
+    ready = audience_ready(pool, stage)
+    asym = set(rules.formation.audience.asymmetric_shapes)
+    keep = [f for f in ready if "lr_symmetric" in f.families or f.shape in asym]
+    return keep or ready
+
+
+def placed_in_depth(f: Formation, label: str, stage: Stage, rules: Rules) -> tuple[Formation, str]:
+    """``f`` moved up- or downstage for a ``label`` section (rules ``[formation.audience.depth]``), with
+    the reason; ``f`` itself when the section stands mid-stage or the move would hide someone."""
+    share = float(rules.formation.audience.depth.get(label, 0.0))
+    p = np.asarray(f.positions, dtype=float)
+    room = stage.half_z_m - p[:, 1].max() if share > 0 else stage.half_z_m + p[:, 1].min()
+    dz = round(share * max(0.0, float(room)), 2)
+    if abs(dz) < 0.1:
+        return f, ""
+    where = "downstage" if dz > 0 else "upstage"
+    fams = frozenset(f.families - {"fb_symmetric"})
+    g = open_windows(Formation(f"{f.name}~{where}", f.shape, p + np.array([0.0, dz]), fams), stage)
+    if g is None:
+        return f, ""
+    return g, f"{abs(dz):.1f} m {where} for the {label} (rules [formation.audience.depth])"
+
+
+def acceptable(tr: Transition, stage: Stage) -> bool:
+    """Every guarantee of a change: no crossing paths, clearance, nobody hidden where the dancers arrive."""
+    return (
+        int(tr.crossings) == 0
+        and float(tr.min_clearance_m) >= stage.min_clearance_m - 1e-9
+        and not hidden_mask(tr.end, stage).any()
+    )
+
+
+def stepped_out(f: Formation, stage: Stage, step_m: float) -> Formation | None:
+    """``f`` with its front-centre place moved ``step_m`` further downstage (the featured dancer steps
+    out of the group, which frames them), or None when the formation has no centre place or no room."""
+    place = front_centre_place(f.positions, stage)
+    if place is None:
+        return None
+    p = np.array(f.positions, dtype=float)
+    p[place, 1] = min(stage.half_z_m, p[place, 1] + step_m)
+    if p[place, 1] - f.positions[place, 1] < 0.5 * step_m:
+        return None
+    g = Formation(f"{f.name}~featured", f.shape, p, frozenset(f.families - {"fb_symmetric"}))
+    return g if g.min_spacing_m() >= stage.min_spacing_m - 1e-9 else None
+
+
+class Centre:
+    """Who stands front centre over the song: the place goes round the group (the dancer who has held it
+    least, the nearest first) or to the featured dancer."""
+
+    def __init__(self, n: int, step_m: float) -> None:
+        self.step_m = step_m
+        self.held = np.zeros(n, dtype=int)
+        self.featured = np.zeros(n, dtype=int)
+
+    def record(self, tr_end: np.ndarray, stage: Stage) -> int | None:
+        d = front_centre_place(tr_end, stage)
+        if d is not None:
+            self.held[d] += 1
+        return d
+
+    def turn_order(self, here: np.ndarray, place_xz: np.ndarray, featured: bool) -> list[int]:
+        """Dancers to offer the front-centre place, best first."""
+        count = self.featured if featured else self.held
+        near = np.linalg.norm(here - place_xz, axis=1)
+        return sorted(range(len(here)), key=lambda k: (int(count[k]), int(self.held[k]), float(near[k]), k))
+
+    def rotate(
+        self, here: np.ndarray, tr: Transition, stage: Stage, reach_m: float, featured: bool, tries: int = 3
+    ) -> tuple[Transition, int | None, str]:
+        """``tr``, or the same formation with the next dancer of the turn order front centre (eq. (1) for
+        the others) when that keeps every guarantee and the reach; with the dancer and the reason."""
+        form = tr.formation
+        if featured:
+            out = stepped_out(form, stage, self.step_m)
+            form = out if out is not None else form
+        place = front_centre_place(form.positions, stage)
+        now = front_centre_place(tr.end, stage)
+        if place is None:
+            return tr, None, ""
+        order = self.turn_order(here, form.positions[place], featured)
+        if (
+            not featured
+            and now is not None
+            and self.held[now] == self.held[order[0]]
+            and form is tr.formation
+        ):
+            return tr, now, f"dancer {now + 1} front centre by eq. (1) (their turn)"
+        for d in order[:tries]:
+            cand = plan_pinned(here, form, stage, d)
+            if cand is not None and acceptable(cand, stage) and cand.longest_distance_m <= reach_m:
+                why = (
+                    "featured: steps out front centre, the group frames them"
+                    if featured
+                    else "front centre in turn"
+                )
+                return cand, d, f"dancer {d + 1} {why}"
+        return tr, now, "" if now is None else f"dancer {now + 1} front centre by eq. (1)"
+
+
+def music_counts(
+    energy: float, median: float, high: float, need: int, t_free: int, rules: Rules
+) -> tuple[int, str]:
+    """The counts of a travel from the music (rules ``[formation.timing]``) and why."""
+    tm = rules.formation.timing
+    if energy >= high:
+        want, why = tm.brisk_counts, "the most energetic quarter of the song: a quick change"
+    elif energy >= median:
+        want, why = tm.lively_counts, "a lively section"
+    else:
+        want, why = tm.calm_counts, "a calm section glides in"
+    t = max(rules.travel.min_counts, min(t_free, max(need, want)))
+    return t, f"{t} counts ({why}; the paths need {need})"
+
+
+def design_timing(
+    tr: Transition, counts: int, stage: Stage, rules: Rules, turn: int, label: str
+) -> tuple[Transition, str, int]:
+    """The first timing design from ``turn`` on (rules ``[formation.timing] designs``) that fits, or
+    everybody together; returns (transition, design name, next turn)."""
+    tm = rules.formation.timing
+    if label in tm.unison_labels or tr.window.size and np.any(tr.window != (0.0, 1.0)):
+        return tr, "together", turn
+    step = rules.travel.step_m_per_count * (1.0 + rules.travel.step_tolerance)
+    k = len(tm.designs)
+    for i in range(k):
+        kind = tm.designs[(turn + i) % k]
+        out = designed(tr, kind, counts, stage, tm.min_move_counts, step)
+        if out is not None:
+            return out, kind, (turn + i + 1) % k
+    return tr, "together", turn
