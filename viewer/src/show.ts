@@ -24,7 +24,15 @@ export interface Music {
 
 export interface Dancer { id: number; label: string; color: string; node: string; bvh?: string }
 export type XZ = [number, number];
-export interface Formation { start_count: number; end_count: number; shape: string; name?: string; positions: XZ[] }
+export interface Formation {
+  start_count: number;
+  end_count: number;
+  shape: string;
+  name?: string;
+  positions: XZ[];
+  /** Dancer ids stepping out of the group, which frames them. */
+  featured?: number[];
+}
 export interface Transition {
   start_count: number;
   end_count: number;
@@ -34,7 +42,11 @@ export interface Transition {
   longest_distance_m?: number;
   min_clearance_m?: number;
   fix?: string;
+  /** Sampled evenly in time over the whole transition (a waiting dancer repeats a point). */
   paths?: XZ[][];
+  /** Each dancer's own departure and arrival count (a staggered or sequential transition). */
+  departure_counts?: number[];
+  arrival_counts?: number[];
 }
 export interface Move { dancer: number; move: string; start_count: number; end_count: number; role: string; reason: string }
 export interface LightCue { t_s: number; color: string; intensity: number; pan_deg?: number; tilt_deg?: number; effect?: string }

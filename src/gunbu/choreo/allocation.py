@@ -59,13 +59,31 @@ def soloist_order(positions: np.ndarray) -> list[int]:
     )
 
 
+def _has_apex(p: np.ndarray) -> bool:
+    """A V or a pyramid: mirror symmetric, one dancer on the centre line standing furthest downstage."""
+    on_centre = np.abs(p[:, 0]) <= CENTRE_TOL_M
+    if on_centre.sum() != 1 or len(p) < 3:
+        return False
+    mirrored = p * np.array([-1.0, 1.0])
+    d = np.linalg.norm(p[:, None, :] - mirrored[None, :, :], axis=2).min(axis=1)
+    return bool(d.max() < 0.05 and p[on_centre, 1][0] >= p[:, 1].max() - 1e-6)
+
+
 def canon_order(positions: np.ndarray, reverse: bool) -> tuple[list[int], str]:
-    """The chain's order and its name: along the widest direction of the formation (METHOD §3.3(4))."""
+    """The chain's order and its name (METHOD §3.3(4)): from the apex out along the arms of a V or a
+    pyramid, else along the widest direction of the formation."""
     p = np.asarray(positions, dtype=float)
     if len(p) == 0:
         return [], "left to right"
     x_range = float(np.ptp(p[:, 0]))
     z_range = float(np.ptp(p[:, 1]))
+    if _has_apex(p):
+        # Gunbu: the chain runs out from the point, a mirror pair one after the other (left first).
+        order = sorted(range(len(p)), key=lambda k: (round(abs(float(p[k, 0])), 2), float(p[k, 0]), k))
+        name = "centre out"
+        if reverse:
+            return order[::-1], "outside in"
+        return order, name
     if x_range >= z_range:
         order = stage_order(p)  # a line, a V or a 八 reads along x: from one arm's end to the other's
         name = "left to right"
@@ -83,3 +101,10 @@ def canon_steps(n_dancers: int, max_steps: int) -> list[int]:
     when there are more dancers than ``max_steps`` (a chain of 64 single counts would not read)."""
     steps = max(1, min(n_dancers, max_steps))
     return [i * steps // max(1, n_dancers) for i in range(n_dancers)]
+
+
+def canon_delay(tempo_bpm: float, tempo_steps_bpm: tuple[float, ...], delays: tuple[int, ...]) -> int:
+    """The counts between a canon's dancers from the tempo (Gunbu's, beyond METHOD §3.3(4)'s one count):
+    at a slow tempo one count already reads, at a quick one the chain needs 2 or 4 counts to be seen."""
+    k = int(np.searchsorted(np.asarray(tempo_steps_bpm, dtype=float), float(tempo_bpm), side="right"))
+    return int(delays[min(k, len(delays) - 1)])

@@ -171,6 +171,7 @@ class _Chooser:
         self.energy_high = float(np.quantile(energies, 0.75)) if len(energies) > 3 else 2.0
         self.centre = Centre(n, rules.formation.audience.featured_step_m)
         self.design_turn = 0
+        self.featured_at: dict[int, int] = {}  # arrival count -> the featured dancer
         self.same_m = rules.formation.same_places_m
         self.min_hold = rules.structure.min_hold_counts
         self.min_travel = rules.travel.min_counts
@@ -265,8 +266,9 @@ class _Chooser:
         self.centre.record(tr.end, self.stage)
         if centre_why:
             shape_why += f"; {centre_why}"
-        if featured and who is not None and "featured" in centre_why:
+        if featured and who is not None and "~featured" in tr.formation.name:
             self.centre.featured[who] += 1
+            self.featured_at[arrive] = who
             self.decisions.append(Decision(b, d.end_count, "featured", f"{label}: {centre_why}", (who,)))
         self.travel(d, tr, t_free, arrive, shape_why, rng)
 
@@ -429,5 +431,6 @@ class _Chooser:
         out_spans = []
         for i, (start, form, why) in enumerate(self.spans):
             end = self.transitions[i].start_count if i < len(self.transitions) else self.music.n_counts
-            out_spans.append(FormationSpan(start, end, form, why))
+            who = self.featured_at.get(start)
+            out_spans.append(FormationSpan(start, end, form, why, () if who is None else (who,)))
         return FormationPlan(out_spans, self.transitions, self.decisions)

@@ -46,6 +46,7 @@ class FormationSpan:
     end_count: int
     formation: Formation
     reason: str = ""
+    featured: tuple[int, ...] = ()  # dancers (0-based) stepping out of the group, which frames them
 
     @property
     def positions(self) -> np.ndarray:

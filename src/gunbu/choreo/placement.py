@@ -322,14 +322,15 @@ def _place_drum(
 def _place_canon(
     tl: Timeline, d: SectionDesign, spans: list[FormationSpan], ctx: PlanContext
 ) -> list[Decision]:
-    """METHOD §3.2(2), §3.3(4): the repeated phrase passed along the dancers, one count apart."""
+    """METHOD §3.2(2), §3.3(4): the repeated phrase passed along the dancers, 1, 2 or 4 counts apart by the tempo."""
     moves, rules = ctx.moves, ctx.rules
     t = d.texture
     rep = t.canon
     assert rep is not None and d.canon_move is not None
     m = moves[d.canon_move]
-    delay = rules.repetition.canon_delay_counts
-    steps = alloc.canon_steps(tl.n, rules.repetition.max_canon_steps)
+    rp = rules.repetition
+    delay = alloc.canon_delay(ctx.music.tempo_bpm, rp.canon_delay_tempo_bpm, rp.canon_delays_counts)
+    steps = alloc.canon_steps(tl.n, min(rp.max_canon_steps, rp.max_canon_chain_counts // delay + 1))
     out = []
     # A returning section passes only its first phrases along (the return is shown, then all together).
     waves = (
@@ -363,7 +364,7 @@ def _place_canon(
         late = f", from count {first_in}" if first_in != o else ""
         why = (
             f"{what}: {d.canon_move} passed along the dancers {direction} ({chain}){late}, "
-            f"{delay} count apart (canon, METHOD §3.2(2))"
+            f"{delay} count{'s' if delay > 1 else ''} apart at {ctx.music.tempo_bpm:.0f} BPM (canon, METHOD §3.2(2))"
         )
         for k, s0 in got:
             # A chain needs two dancers; a soloist simply dances the repeated phrase.

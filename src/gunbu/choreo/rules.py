@@ -30,7 +30,9 @@ class AccentRules:
 
 @dataclass(frozen=True)
 class RepetitionRules:
-    canon_delay_counts: int
+    canon_delay_tempo_bpm: tuple[float, ...]
+    canon_delays_counts: tuple[int, ...]
+    max_canon_chain_counts: int
     max_canon_steps: int
     max_canon_waves: int
     min_hit_match: float

@@ -17,6 +17,7 @@ import numpy as np
 from gunbu.choreo.model import Plan
 from gunbu.errors import InputError
 from gunbu.lighting.cues import SNAP_S, LightCue, LightTrack, rgb_to_hex, visible_changes
+from gunbu.lighting.dynamics import apply_dynamics
 from gunbu.lighting.effects import Effect, EffectLibrary, load_effects, palettes_for
 from gunbu.lighting.fill import fill_gap
 from gunbu.lighting.keys import key_effects
@@ -113,6 +114,8 @@ def design_lights(plan: Plan, motion_energy: np.ndarray, seed: int = 0) -> list[
                 to_cues(per_spot[spot.id], spot, scene, end_s),
             )
         )
+    # The levels of the whole song: the chorus brightest, the quietest passages darkest, builds.
+    apply_dynamics(tracks, music)
     _mark_unmarked_accents(tracks, music, lib)
     return tracks
 

@@ -19,6 +19,7 @@ import gunbu.metrics.beat as beat
 import gunbu.metrics.contact as contact
 import gunbu.metrics.group as group
 import gunbu.metrics.physical as physical
+import gunbu.metrics.staging as staging
 import gunbu.metrics.structure as structure
 import gunbu.metrics.variety as variety
 from gunbu.errors import GunbuError, InputError
@@ -355,6 +356,7 @@ def measure(show: ShowData, beats_s: np.ndarray | None = None, diagnostics: bool
     metrics.update(motion)
     metrics.update(group_measures(show))
     metrics.update(choreography_measures(doc))
+    metrics.update(staging.staging_measures(doc))
     n_frames = show.dancers[0].joints_m.shape[0] if show.dancers else int(doc.get("n_frames", 0))
     meta = {
         "source": show.source,
@@ -373,6 +375,7 @@ def measure(show: ShowData, beats_s: np.ndarray | None = None, diagnostics: bool
         "meta": meta,
         "metrics": metrics,
         "per_dancer": per,
+        "canons": staging.canon_report(doc),
         "diagnostics": motion_diagnostics(show) if diagnostics else {},
     }
 

@@ -23,6 +23,7 @@ from gunbu.lighting.cues import LightTrack
 from gunbu.show.bake import BakedShow
 from gunbu.show.colors import dancer_color
 from gunbu.stage import Transition
+from gunbu.stage.timing import own_counts
 
 FORMAT = "gunbu.show/1"
 
@@ -87,9 +88,10 @@ def read_show_json(path: str | Path) -> dict[str, Any]:
     return doc
 
 
-def _transition_paths(transition: Transition, samples: int = 9) -> list[list[list[float]]]:
-    """Each dancer's path as a polyline (samples along progress u), for the viewer and sheets."""
-    us = np.linspace(0.0, 1.0, samples)
+def _transition_paths(transition: Transition, counts: int) -> list[list[list[float]]]:
+    """Each dancer's path as a polyline sampled evenly in time over the whole transition (every half
+    count, at least 9 points), so a dancer who waits for their turn shows as repeated points."""
+    us = np.linspace(0.0, 1.0, max(9, 2 * int(counts) + 1))
     pts = np.asarray(transition.position(us))  # (samples, N, 2)
     return [pts[:, k, :].tolist() for k in range(pts.shape[1])]
 
@@ -147,6 +149,7 @@ def _plan_entries(plan: Plan) -> dict[str, list[dict[str, Any]]]:
                 "shape": f.formation.shape,
                 "name": f.formation.pattern,
                 "positions": [[float(x), float(z)] for x, z in f.formation.positions],
+                "featured": [int(k) + 1 for k in f.featured],
             }
             for f in plan.formations
         ],
@@ -160,7 +163,9 @@ def _plan_entries(plan: Plan) -> dict[str, list[dict[str, Any]]]:
                 "longest_distance_m": float(t.transition.longest_distance_m),
                 "min_clearance_m": float(t.transition.min_clearance_m),
                 "fix": str(t.transition.fix),
-                "paths": _transition_paths(t.transition),
+                "paths": _transition_paths(t.transition, t.end_count - t.start_count),
+                "departure_counts": own_counts(t.transition, t.start_count, t.end_count)[0],
+                "arrival_counts": own_counts(t.transition, t.start_count, t.end_count)[1],
             }
             for t in plan.transitions
         ],

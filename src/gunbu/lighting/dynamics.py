@@ -1,0 +1,126 @@
+"""The light show's dynamics over the song (Gunbu's, beyond METHOD §4.1).
+
+The effects of :mod:`~gunbu.lighting.design` are chosen span by span; nothing there makes the chorus
+the brightest part of the show (issue 18 measured 0.33 in the real choruses of one song against 0.5
+in its verses). A lighting designer sets the levels of the whole song first: the peak (the chorus) at
+the top, the quietest passages darkest, and the light building into the chorus. Here each section's
+measured mean brightness (all spots, per count) is scaled to its level, which is set by the rank of
+the section's music intensity between ``floor`` and 1 (a chorus at 1, every other section at most
+``1 - peak_gap``), with the last counts before a chorus ramping up to it. Numbers in
+``data/lighting/dynamics.toml``.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+from dataclasses import dataclass
+
+import numpy as np
+
+from gunbu.lighting.cues import LightCue, LightTrack, rgb_to_hex
+from gunbu.music.model import MusicAnalysis
+from gunbu.tables import from_table, packaged_toml
+
+
+@dataclass(frozen=True)
+class DynamicsParams:
+    floor: float
+    peak_labels: tuple[str, ...]
+    peak_gap: float
+    build_counts: int
+    max_gain: float
+    min_gain: float
+    samples_per_count: int
+
+
+DYNAMICS: DynamicsParams = from_table(
+    DynamicsParams, packaged_toml("lighting/dynamics.toml"), "gunbu/data/lighting/dynamics.toml"
+)
+
+
+def section_levels(music: MusicAnalysis, p: DynamicsParams = DYNAMICS) -> np.ndarray:
+    """The level (0..1 of the peak) of each section of ``music.sections``."""
+    intensity = np.asarray(music.intensity, dtype=float)
+    means = []
+    for s in music.sections:
+        seg = intensity[int(s.start_count) : max(int(s.end_count), int(s.start_count) + 1)]
+        means.append(float(seg.mean()) if len(seg) else 0.0)
+    m = np.asarray(means)
+    order = np.argsort(np.argsort(m, kind="stable"), kind="stable")
+    rank = order / max(len(m) - 1, 1)
+    peak = np.array([s.label in p.peak_labels for s in music.sections])
+    top = 1.0 - p.peak_gap if peak.any() else 1.0
+    level = p.floor + (top - p.floor) * rank
+    level[peak] = 1.0
+    return level
+
+
+def count_levels(music: MusicAnalysis, p: DynamicsParams = DYNAMICS) -> np.ndarray:
+    """The level of every count, with a build over the ``build_counts`` before each peak section."""
+    n = int(music.n_counts)
+    out = np.zeros(n)
+    levels = section_levels(music, p)
+    for s, lv in zip(music.sections, levels, strict=True):
+        out[int(s.start_count) : int(s.end_count)] = lv
+    for s, lv in zip(music.sections, levels, strict=True):
+        b = int(s.start_count)
+        a = max(0, b - p.build_counts)
+        if s.label in p.peak_labels and b > 0 and out[b - 1] < lv:
+            out[a:b] = np.linspace(out[a], lv, b - a + 1)[1:]
+    return out
+
+
+def _brightness_per_count(tracks: list[LightTrack], music: MusicAnalysis, samples: int) -> np.ndarray:
+    n = int(music.n_counts)
+    c = (np.arange(n * samples) + 0.5) / samples
+    t = np.array([music.count_to_s(x) for x in c])
+    level = np.mean([tr.state_at(t)["intensity"] for tr in tracks if tr.cues], axis=0)
+    return np.asarray(level).reshape(n, samples).mean(axis=1)
+
+
+def apply_dynamics(tracks: list[LightTrack], music: MusicAnalysis, p: DynamicsParams = DYNAMICS) -> None:
+    """Scale every track's intensities so each section (and each count of a build) sits at its level."""
+    n = int(music.n_counts)
+    if n == 0 or not any(tr.cues for tr in tracks):
+        return
+    target = count_levels(music, p)
+    measured = _brightness_per_count(tracks, music, p.samples_per_count)
+    # Section means, so the effects keep their own rises and falls within a section.
+    sec_mean = np.zeros(n)
+    for s in music.sections:
+        a, b = int(s.start_count), int(s.end_count)
+        if b > a:
+            sec_mean[a:b] = measured[a:b].mean()
+    peak = float(max(sec_mean.max(), 1e-6))
+    gain = np.clip(target * peak / np.maximum(sec_mean, 1e-6), p.min_gain, p.max_gain)
+    starts = np.array([music.count_to_s(k) for k in range(n)])
+    for tr in tracks:
+        if not tr.cues:
+            continue
+        # Cues on every count where the gain changes, so the level steps (and builds) where it should.
+        steps = [k for k in range(1, n) if abs(gain[k] - gain[k - 1]) > 1e-6]
+        extra = [float(starts[k]) for k in steps]
+        have = {round(c.t_s, 6) for c in tr.cues}
+        new = [float(t) for t in extra if round(t, 6) not in have]
+        if new:
+            st = tr.state_at(np.array(new))
+            tr.cues = sorted(
+                tr.cues
+                + [
+                    LightCue(
+                        round(t, 6),
+                        rgb_to_hex(st["rgb"][i]),
+                        float(st["intensity"][i]),
+                        float(st["pan_deg"][i]),
+                        float(st["tilt_deg"][i]),
+                        "dynamics",
+                    )
+                    for i, t in enumerate(new)
+                ],
+                key=lambda c: c.t_s,
+            )
+        out = []
+        for c in tr.cues:
+            k = int(np.clip(np.searchsorted(starts, c.t_s + 1e-9, side="right") - 1, 0, n - 1))
+            out.append(dataclasses.replace(c, intensity=round(float(min(1.0, c.intensity * gain[k])), 4)))
+        tr.cues = out
