@@ -137,8 +137,13 @@ def light_ratio(doc: dict[str, Any], sections_s: list[tuple[float, float, str]] 
             ],
         )
         for li in doc.get("lights", [])
-        if li["cues"]
     ]
+    return tracks_light_ratio(tracks, sections_s)
+
+
+def tracks_light_ratio(tracks: list[LightTrack], sections_s: list[tuple[float, float, str]]) -> float:
+    """:func:`light_ratio` of light tracks, on sections (start_s, end_s, label)."""
+    tracks = [t for t in tracks if t.cues]
     if not tracks:
         return float("nan")
 
@@ -175,5 +180,5 @@ def staging_measures(doc: dict[str, Any]) -> dict[str, float]:
         "canons": len(canons),
         "canons_in_stage_order": sum(1 for c in canons if c["stage_order"]),
         "canon_offset_counts": float(np.median(offsets)) if offsets else float("nan"),
-        "light_chorus_verse_ratio": light_ratio(doc),
+        "light_chorus_verse_ratio": light_ratio(doc) if doc.get("lights") else float("nan"),
     }

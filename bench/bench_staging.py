@@ -1,0 +1,185 @@
+"""Staging for the house (issue 18) on the RWC pop dev songs × 5, 7 and 12 dancers.
+
+For each song and group size: Gunbu's plan (gunbu.choreo.plan), measured by gunbu.metrics.staging on
+the plan's formations, transitions and moves exactly as `gunbu evaluate` reads them from show.json:
+hidden share (house view), distinct front-centre dancers, stage depth used, staggered/sequential
+transitions, canons (offsets, stage order), featured spans; and the earlier guarantees (crossings,
+clearance). With 7 dancers the show is also baked and lit (gunbu.lighting.design_lights) and the
+chorus / verse light-intensity ratio is measured on the **human** section labels of the song
+(sections/*.sections.txt) as well as on Gunbu's own.
+
+    .venv/bin/python bench/bench_staging.py               # all 50 dev songs
+    .venv/bin/python bench/bench_staging.py --songs 10    # a subset (the first 10 by name)
+
+Prints the '## Staging' Markdown section to stdout; progress on stderr.
+"""
+
+from __future__ import annotations
+
+import argparse
+import math
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+
+REPO = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(REPO / "src"))
+
+RWC = REPO.parent / "shared" / "data" / "music" / "rwc_pop_dev"
+DANCERS = (5, 7, 12)
+LIT_DANCERS = 7
+KEYS = (
+    ("hidden_share", "formation time with a dancer hidden", "{:.1%}", "0"),
+    ("front_centre_dancers", "distinct front-centre dancers", "{:.1f}", ">= 3 (7 dancers)"),
+    ("depth_share", "stage depth used", "{:.0%}", ">= 60%"),
+    ("staggered_share", "transitions staggered or sequential", "{:.0%}", ">= 30%"),
+    ("featured_spans", "featured spans per song", "{:.1f}", ">= 1 with a chorus"),
+    ("canons", "canons per song", "{:.1f}", ""),
+    ("canon_stage_order_share", "canons in stage order", "{:.0%}", "100%"),
+    ("crossings", "path crossings (total)", "{:.0f}", "0"),
+    ("min_clearance_m", "min clearance in transitions (m)", "{:.2f}", ">= 0.60"),
+)
+
+
+def log(text: str) -> None:
+    print(text, file=sys.stderr, flush=True)
+
+
+def human_sections(name: str) -> list[tuple[float, float, str]]:
+    rows = []
+    for line in (RWC / "sections" / f"{name}.sections.txt").read_text().splitlines():
+        parts = line.split("\t")
+        if len(parts) >= 3 and parts[0].strip().isdigit():
+            rows.append((int(parts[0]) / 100.0, int(parts[1]) / 100.0, parts[2].strip().strip('"')))
+    return rows
+
+
+def plan_doc(p, stage) -> dict:  # noqa: ANN001
+    from gunbu.show.document import _plan_entries
+
+    doc = _plan_entries(p)
+    doc["stage"] = {
+        "width_m": stage.width_m,
+        "depth_m": stage.depth_m,
+        "min_spacing_m": stage.min_spacing_m,
+        "body_radius_m": stage.body_radius_m,
+    }
+    return doc
+
+
+def measure_song(path: Path, seed: int) -> dict:
+    from gunbu.choreo import plan as make_plan
+    from gunbu.lighting import design_lights
+    from gunbu.metrics import staging
+    from gunbu.metrics.baseline import bake_show
+    from gunbu.motion import Library
+    from gunbu.music import analyze
+    from gunbu.stage import Stage
+
+    music = analyze(path)
+    library = Library.load_builtin()
+    stage = Stage()
+    has_chorus = any(s.label == "chorus" for s in music.sections)
+    out: dict = {"song": path.stem, "has_chorus": has_chorus}
+    for n in DANCERS:
+        t0 = time.process_time()
+        p = make_plan(music, n, library, stage, seed)
+        cpu = time.process_time() - t0
+        doc = plan_doc(p, stage)
+        m = staging.staging_measures(doc)
+        canons = staging.canon_report(doc)
+        m["canon_stage_order_share"] = (
+            sum(1 for c in canons if c["stage_order"]) / len(canons) if canons else float("nan")
+        )
+        m["canon_offsets"] = sorted({c["offset_counts"] for c in canons})
+        m["crossings"] = sum(int(t.transition.crossings) for t in p.transitions)
+        m["min_clearance_m"] = min((float(t.transition.min_clearance_m) for t in p.transitions), default=math.inf)
+        m["plan_cpu_s"] = cpu
+        if n == LIT_DANCERS:
+            _doc, baked = bake_show(p, library, 30)
+            tracks = design_lights(p, baked.energy_per_count, seed)
+            own = [(float(s.start_s), float(s.end_s), s.label) for s in music.sections]
+            m["light_ratio_human"] = staging.tracks_light_ratio(tracks, human_sections(path.stem))
+            m["light_ratio_own"] = staging.tracks_light_ratio(tracks, own)
+        out[n] = m
+    return out
+
+
+def mean(rows: list[dict], n: int, key: str) -> float:
+    v = [r[n][key] for r in rows if isinstance(r[n].get(key), int | float) and math.isfinite(r[n][key])]
+    return float(np.mean(v)) if v else float("nan")
+
+
+def section(rows: list[dict], seconds: float) -> str:
+    lines = [
+        "## Staging",
+        "",
+        f"`bench/bench_staging.py`: {len(rows)} RWC pop dev songs × {', '.join(map(str, DANCERS))} dancers, "
+        f"seed 0, default 10 × 8 m stage ({seconds:.0f} s). Means over the songs; the worst song in brackets.",
+        "",
+        "| measure | " + " | ".join(f"{n} dancers" for n in DANCERS) + " | target |",
+        "|---|" + "---|" * len(DANCERS) + "---|",
+    ]
+    worst_max = {"hidden_share", "crossings"}
+    for key, label, spec, target in KEYS:
+        cells = []
+        for n in DANCERS:
+            vals = [r[n][key] for r in rows if math.isfinite(float(r[n][key]))]
+            if not vals:
+                cells.append("-")
+                continue
+            worst = max(vals) if key in worst_max else min(vals)
+            cells.append(f"{spec.format(float(np.mean(vals)))} ({spec.format(float(worst))})")
+        lines.append(f"| {label} | " + " | ".join(cells) + f" | {target} |")
+    fc7 = [r[7]["front_centre_dancers"] for r in rows]
+    feat = [r[7]["featured_spans"] for r in rows if r["has_chorus"]]
+    offsets = sorted({o for r in rows for n in DANCERS for o in r[n]["canon_offsets"]})
+    hum = [r[LIT_DANCERS]["light_ratio_human"] for r in rows if math.isfinite(r[LIT_DANCERS]["light_ratio_human"])]
+    own = [r[LIT_DANCERS]["light_ratio_own"] for r in rows if math.isfinite(r[LIT_DANCERS]["light_ratio_own"])]
+    lines += [
+        "",
+        f"- 7 dancers: songs with ≥ 3 front-centre dancers {sum(1 for v in fc7 if v >= 3)}/{len(fc7)}; "
+        f"songs with a chorus and ≥ 1 featured span {sum(1 for v in feat if v >= 1)}/{len(feat)}.",
+        f"- canon offsets used (counts): {', '.join(f'{o:g}' for o in offsets) or '-'}.",
+        f"- light intensity chorus / verses ({LIT_DANCERS} dancers): human labels mean "
+        f"{np.mean(hum):.2f}, median {np.median(hum):.2f}, ≥ 1.2 in {sum(1 for v in hum if v >= 1.2)}/{len(hum)} "
+        f"songs (target ≥ 1.2); Gunbu's own labels mean {np.mean(own):.2f}.",
+        f"- plan CPU time per song (loaded machine): {mean(rows, 7, 'plan_cpu_s'):.2f} s at 7 dancers, "
+        f"{mean(rows, 12, 'plan_cpu_s'):.2f} s at 12.",
+    ]
+    return "\n".join(lines) + "\n"
+
+
+def main(argv: list[str] | None = None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("--songs", type=int, default=50)
+    ap.add_argument("--seed", type=int, default=0)
+    args = ap.parse_args(argv)
+    if not (RWC / "midi").is_dir():
+        print(f"## Staging\n\n_Skipped: the RWC dev songs are not at {RWC}._\n")
+        return 0
+    songs = sorted((RWC / "midi").glob("*.mid"))[: max(1, args.songs)]
+    t0 = time.perf_counter()
+    rows = []
+    for s in songs:
+        try:
+            r = measure_song(s, args.seed)
+        except Exception as exc:  # noqa: BLE001 - a benchmark reports failures instead of stopping
+            log(f"staging: {s.stem} failed: {exc.__class__.__name__}: {exc}")
+            continue
+        rows.append(r)
+        g = r[7]
+        log(
+            f"staging: {s.stem} hidden {g['hidden_share']:.0%} centre {g['front_centre_dancers']} "
+            f"depth {g['depth_share']:.0%} staggered {g['staggered_share']:.0%} featured {g['featured_spans']} "
+            f"light {g['light_ratio_human']:.2f}/{g['light_ratio_own']:.2f}"
+        )
+    if rows:
+        print(section(rows, time.perf_counter() - t0))
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
