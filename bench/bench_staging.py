@@ -95,7 +95,9 @@ def measure_song(path: Path, seed: int) -> dict:
         )
         m["canon_offsets"] = sorted({c["offset_counts"] for c in canons})
         m["crossings"] = sum(int(t.transition.crossings) for t in p.transitions)
-        m["min_clearance_m"] = min((float(t.transition.min_clearance_m) for t in p.transitions), default=math.inf)
+        m["min_clearance_m"] = min(
+            (float(t.transition.min_clearance_m) for t in p.transitions), default=math.inf
+        )
         m["plan_cpu_s"] = cpu
         if n == LIT_DANCERS:
             _doc, baked = bake_show(p, library, 30)
@@ -136,8 +138,14 @@ def section(rows: list[dict], seconds: float) -> str:
     fc7 = [r[7]["front_centre_dancers"] for r in rows]
     feat = [r[7]["featured_spans"] for r in rows if r["has_chorus"]]
     offsets = sorted({o for r in rows for n in DANCERS for o in r[n]["canon_offsets"]})
-    hum = [r[LIT_DANCERS]["light_ratio_human"] for r in rows if math.isfinite(r[LIT_DANCERS]["light_ratio_human"])]
-    own = [r[LIT_DANCERS]["light_ratio_own"] for r in rows if math.isfinite(r[LIT_DANCERS]["light_ratio_own"])]
+    hum = [
+        r[LIT_DANCERS]["light_ratio_human"]
+        for r in rows
+        if math.isfinite(r[LIT_DANCERS]["light_ratio_human"])
+    ]
+    own = [
+        r[LIT_DANCERS]["light_ratio_own"] for r in rows if math.isfinite(r[LIT_DANCERS]["light_ratio_own"])
+    ]
     lines += [
         "",
         f"- 7 dancers: songs with ≥ 3 front-centre dancers {sum(1 for v in fc7 if v >= 3)}/{len(fc7)}; "

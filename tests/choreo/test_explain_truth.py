@@ -91,13 +91,18 @@ def test_canon_enters_in_the_stated_stage_order(song_plan):
         named = re.search(r"\(([\d → ]+)\)", d.reason).group(1)
         assert [int(x) - 1 for x in named.split(" → ")] == list(d.dancers)
         pos = p.positions(d.start_count)
-        axis, sign = {
-            "left to right": (0, 1),
-            "right to left": (0, -1),
-            "front to back": (1, -1),
-            "back to front": (1, 1),
-        }[re.search(r"(left to right|right to left|front to back|back to front)", d.reason).group(1)]
-        along = [sign * float(pos[k, axis]) for k in d.dancers]
+        direction = re.search(
+            r"(left to right|right to left|front to back|back to front|centre out|outside in)", d.reason
+        ).group(1)
+        key = {
+            "left to right": lambda q: q[0],
+            "right to left": lambda q: -q[0],
+            "front to back": lambda q: -q[1],
+            "back to front": lambda q: q[1],
+            "centre out": lambda q: abs(q[0]),
+            "outside in": lambda q: -abs(q[0]),
+        }[direction]
+        along = [float(key(pos[k])) for k in d.dancers]
         assert all(b >= a - 1e-6 for a, b in zip(along[:-1], along[1:], strict=False)), f"{d.reason}: {along}"
 
 

@@ -171,7 +171,7 @@ class _Chooser:
         self.energy_high = float(np.quantile(energies, 0.75)) if len(energies) > 3 else 2.0
         self.centre = Centre(n, rules.formation.audience.featured_step_m)
         self.design_turn = 0
-        self.featured_at: dict[int, int] = {}  # arrival count -> the featured dancer
+        self.featured_at: dict[int, tuple[int, ...]] = {}  # arrival count -> the featured dancers
         self.same_m = rules.formation.same_places_m
         self.min_hold = rules.structure.min_hold_counts
         self.min_travel = rules.travel.min_counts
@@ -266,10 +266,10 @@ class _Chooser:
         self.centre.record(tr.end, self.stage)
         if centre_why:
             shape_why += f"; {centre_why}"
-        if featured and who is not None and "~featured" in tr.formation.name:
-            self.centre.featured[who] += 1
+        if featured and who and "~featured" in tr.formation.name:
+            self.centre.featured[list(who)] += 1
             self.featured_at[arrive] = who
-            self.decisions.append(Decision(b, d.end_count, "featured", f"{label}: {centre_why}", (who,)))
+            self.decisions.append(Decision(b, d.end_count, "featured", f"{label}: {centre_why}", who))
         self.travel(d, tr, t_free, arrive, shape_why, rng)
 
     def travel_window(self, d: SectionDesign) -> tuple[int, int] | None:
@@ -431,6 +431,5 @@ class _Chooser:
         out_spans = []
         for i, (start, form, why) in enumerate(self.spans):
             end = self.transitions[i].start_count if i < len(self.transitions) else self.music.n_counts
-            who = self.featured_at.get(start)
-            out_spans.append(FormationSpan(start, end, form, why, () if who is None else (who,)))
+            out_spans.append(FormationSpan(start, end, form, why, self.featured_at.get(start, ())))
         return FormationPlan(out_spans, self.transitions, self.decisions)

@@ -18,7 +18,13 @@ import numpy as np
 
 from gunbu.choreo.rules import Rules
 from gunbu.stage import Formation, Stage, Transition
-from gunbu.stage.audience import audience_ready, front_centre_place, hidden_mask, open_windows
+from gunbu.stage.audience import (
+    audience_ready,
+    front_centre_place,
+    front_pair_places,
+    hidden_mask,
+    open_windows,
+)
 from gunbu.stage.timing import designed
 from gunbu.stage.transition import plan_pinned
 
@@ -57,18 +63,29 @@ def acceptable(tr: Transition, stage: Stage) -> bool:
     )
 
 
-def stepped_out(f: Formation, stage: Stage, step_m: float) -> Formation | None:
-    """``f`` with its front-centre place moved ``step_m`` further downstage (the featured dancer steps
-    out of the group, which frames them), or None when the formation has no centre place or no room."""
-    place = front_centre_place(f.positions, stage)
-    if place is None:
+def stepped_out(f: Formation, stage: Stage, step_m: float) -> tuple[Formation, list[int]] | None:
+    """``f`` with its front-centre place (or, in a group without one, its front-centre mirror pair: a
+    featured duo) moved ``step_m`` further downstage: the featured dancers step out of the group, which
+    frames them. With the places that stepped out; None when there is no such place or no room."""
+    one = front_centre_place(f.positions, stage)
+    pair = front_pair_places(f.positions, stage) if one is None else None
+    places = [one] if one is not None else list(pair) if pair is not None else []
+    if not places:
         return None
+    if "~featured" in f.name:  # a returning hook: its featured place is already out in front
+        return f, places
     p = np.array(f.positions, dtype=float)
-    p[place, 1] = min(stage.half_z_m, p[place, 1] + step_m)
-    if p[place, 1] - f.positions[place, 1] < 0.5 * step_m:
+    others = np.delete(p[:, 1], places)
+    front = max(float(p[places[0], 1]), float(others.max()) if len(others) else -np.inf)
+    # Out in front of everybody, by a step where the stage has room (by half a step at least).
+    z = min(stage.half_z_m, front + step_m)
+    if len(others) and z - float(others.max()) < 0.5 * step_m:
         return None
+    p[places, 1] = z
     g = Formation(f"{f.name}~featured", f.shape, p, frozenset(f.families - {"fb_symmetric"}))
-    return g if g.min_spacing_m() >= stage.min_spacing_m - 1e-9 else None
+    if g.min_spacing_m() < stage.min_spacing_m - 1e-9 or hidden_mask(p, stage).any():
+        return None
+    return g, places
 
 
 class Centre:
@@ -93,36 +110,49 @@ class Centre:
         return sorted(range(len(here)), key=lambda k: (int(count[k]), int(self.held[k]), float(near[k]), k))
 
     def rotate(
-        self, here: np.ndarray, tr: Transition, stage: Stage, reach_m: float, featured: bool, tries: int = 3
-    ) -> tuple[Transition, int | None, str]:
+        self, here: np.ndarray, tr: Transition, stage: Stage, reach_m: float, featured: bool
+    ) -> tuple[Transition, tuple[int, ...], str]:
         """``tr``, or the same formation with the next dancer of the turn order front centre (eq. (1) for
-        the others) when that keeps every guarantee and the reach; with the dancer and the reason."""
-        form = tr.formation
+        the others) when that keeps every guarantee and the reach; with the dancers front centre (the
+        featured duo in a group without a centre place) and the reason."""
+        form, places = tr.formation, []
         if featured:
             out = stepped_out(form, stage, self.step_m)
-            form = out if out is not None else form
-        place = front_centre_place(form.positions, stage)
+            if out is not None:
+                form, places = out
+        if not places:
+            one = front_centre_place(form.positions, stage)
+            places = [one] if one is not None else []
+        if not places:
+            return tr, (), ""
+        at = form.positions[places[0]]
+
+        spots = np.asarray(form.positions[places], dtype=float)
+        spots = np.concatenate([spots, spots * np.array([-1.0, 1.0])])  # the mirror variant's places
+
+        def who(t: Transition) -> tuple[int, ...]:
+            d = np.linalg.norm(t.end[:, None, :] - spots[None, :, :], axis=2).min(axis=1)
+            return tuple(int(k) for k in np.flatnonzero(d < 0.05))
+
         now = front_centre_place(tr.end, stage)
-        if place is None:
-            return tr, None, ""
-        order = self.turn_order(here, form.positions[place], featured)
-        if (
-            not featured
-            and now is not None
-            and self.held[now] == self.held[order[0]]
-            and form is tr.formation
-        ):
-            return tr, now, f"dancer {now + 1} front centre by eq. (1) (their turn)"
-        for d in order[:tries]:
-            cand = plan_pinned(here, form, stage, d)
+        order = self.turn_order(here, at, featured)
+        if not featured and now is not None and self.held[now] == self.held[order[0]]:
+            return tr, (now,), f"dancer {now + 1} front centre by eq. (1) (their turn)"
+        # Everybody in turn order (each costs one assignment), eq. (1)'s own choice last.
+        offer = [k for k in order if k != now] + ([now] if now is not None else [])
+        for d in offer:
+            cand = plan_pinned(here, form, stage, d, at_xz=at)
             if cand is not None and acceptable(cand, stage) and cand.longest_distance_m <= reach_m:
-                why = (
-                    "featured: steps out front centre, the group frames them"
-                    if featured
-                    else "front centre in turn"
-                )
-                return cand, d, f"dancer {d + 1} {why}"
-        return tr, now, "" if now is None else f"dancer {now + 1} front centre by eq. (1)"
+                names = " and ".join(f"dancer {k + 1}" for k in who(cand))
+                if featured:
+                    return cand, who(cand), f"{names} featured: step out front centre, the group frames them"
+                how = "by eq. (1)" if d == now else "in turn"
+                return cand, who(cand), f"{names} front centre {how}"
+        return (
+            tr,
+            (() if now is None else (now,)),
+            "" if now is None else f"dancer {now + 1} front centre by eq. (1)",
+        )
 
 
 def music_counts(

@@ -73,8 +73,9 @@ def _places_at(doc: dict[str, Any], count: int) -> np.ndarray | None:
     return None
 
 
-def _runs_through_stage(order: list[int], p: np.ndarray) -> str:
-    """The stage order a canon follows ("" when none): the dancers' keys must not go back."""
+def _runs_through_stage(groups: list[list[int]], p: np.ndarray) -> str:
+    """The stage order a canon follows ("" when none): each step's dancers (who enter together) stand
+    no further back along the order than the step before."""
     keys = {
         "left to right": p[:, 0],
         "right to left": -p[:, 0],
@@ -84,8 +85,7 @@ def _runs_through_stage(order: list[int], p: np.ndarray) -> str:
         "outside in": -np.abs(p[:, 0]),
     }
     for name, k in keys.items():
-        v = k[order]
-        if np.all(np.diff(v) >= -0.15):
+        if all(k[a].max() <= k[b].min() + 0.15 for a, b in zip(groups, groups[1:], strict=False)):
             return name
     return ""
 
@@ -105,7 +105,8 @@ def canon_report(doc: dict[str, Any]) -> list[dict[str, Any]]:
         starts = sorted(set(first.values()))
         offset = float(np.min(np.diff(starts))) if len(starts) > 1 else 0.0
         p = _places_at(doc, starts[0])
-        follows = _runs_through_stage(order, p) if p is not None else ""
+        groups = [[k for k in order if first[k] == s0] for s0 in starts]
+        follows = _runs_through_stage(groups, p) if p is not None else ""
         out.append(
             {
                 "start_count": starts[0],

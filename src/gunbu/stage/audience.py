@@ -155,3 +155,22 @@ def front_centre_place(positions: np.ndarray, stage: Stage | None = None) -> int
     if len(on_centre) == 0:
         return None
     return int(on_centre[np.argmax(p[on_centre, 1])])
+
+
+def front_pair_places(positions: np.ndarray, stage: Stage | None = None) -> tuple[int, int] | None:
+    """(left, right): the mirror pair standing front centre of a formation without a centre place (an
+    even group), the featured duo's places; None when the front row near the centre is no mirror pair."""
+    stage = stage or Stage()
+    p = np.asarray(positions, dtype=float).reshape(-1, 2)
+    near = np.flatnonzero(np.abs(p[:, 0]) <= stage.min_spacing_m * 1.5)
+    if len(near) < 2:
+        return None
+    front = near[p[near, 1] >= p[near, 1].max() - 0.3]
+    left = [int(k) for k in front if p[k, 0] < 0]
+    right = [int(k) for k in front if p[k, 0] > 0]
+    if not left or not right:
+        return None
+    a = max(left, key=lambda k: (p[k, 0], k))
+    b = min(right, key=lambda k: (p[k, 0], k))
+    mirror = abs(p[a, 0] + p[b, 0]) < 0.05 and abs(p[a, 1] - p[b, 1]) < 0.05
+    return (a, b) if mirror else None

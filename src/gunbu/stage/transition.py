@@ -22,8 +22,8 @@ from typing import Any
 import numpy as np
 
 from gunbu.errors import InputError
-from gunbu.stage.audience import front_centre_place
 from gunbu.stage.assignment import Option, assign, uncross, variants
+from gunbu.stage.audience import front_centre_place
 from gunbu.stage.model import Formation, Stage
 from gunbu.stage.params import TRANSITION
 from gunbu.stage.paths import min_clearance, path_lengths, path_points, path_progress
@@ -234,15 +234,22 @@ def _repaired(cur: np.ndarray, r: Repaired) -> Transition:
     return _build(cur, r.option, r.fix, 0, window=r.window, detour=r.detour, note=r.note)
 
 
-def plan_pinned(current: np.ndarray, formation: Formation, stage: Stage, dancer: int) -> Transition | None:
-    """The transition to ``formation`` (or its mirror) with ``dancer`` on its front-centre place and eq. (1)
-    for everybody else, when that keeps every guarantee: no crossing paths, clearance (short staggers
-    or swings allowed, never a swap that would take the place away). None otherwise."""
+def plan_pinned(
+    current: np.ndarray, formation: Formation, stage: Stage, dancer: int, at_xz: np.ndarray | None = None
+) -> Transition | None:
+    """The transition to ``formation`` (or its mirror) with ``dancer`` on its front-centre place (or the
+    place at ``at_xz``) and eq. (1) for everybody else, when that keeps every guarantee: no crossing
+    paths, clearance (short staggers or swings allowed, never a swap that would take the place away).
+    None otherwise."""
     cur = _validate(current, [formation], stage)
     need = stage.min_clearance_m - 1e-9
     best: Transition | None = None
     for k, f in enumerate(variants([formation], stage, 0.0)):
-        place = front_centre_place(f.positions, stage)
+        if at_xz is None:
+            place = front_centre_place(f.positions, stage)
+        else:
+            gap = np.linalg.norm(f.positions - np.asarray(at_xz, dtype=float), axis=1)
+            place = int(np.argmin(gap)) if gap.min() < 0.05 else None
         if place is None:
             continue
         opt = assign(cur, f, k, pin=(dancer, place))

@@ -1,0 +1,109 @@
+"""Staging for the house (issue 18): windows, depth, a rotating front centre, featured dancers,
+designed transitions, canons spaced by the tempo — each with every earlier guarantee kept."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from choreo_helpers import make_music
+
+import gunbu.choreo.allocation as alloc
+from gunbu.choreo import plan
+from gunbu.choreo.rules import default_rules
+from gunbu.music.model import Repetition
+from gunbu.stage.audience import front_centre_place, hidden_mask
+
+SONG = [
+    ("intro", 16),
+    ("A", 32),
+    ("B", 32),
+    ("chorus", 32),
+    ("A", 32),
+    ("B", 32),
+    ("chorus", 32),
+    ("bridge", 32),
+    ("chorus", 32),
+    ("outro", 16),
+]
+
+
+def _energy(c: int) -> float:
+    # verses calm, choruses loud, the bridge quietest
+    bounds = np.cumsum([0] + [n for _, n in SONG])
+    label = SONG[int(np.searchsorted(bounds, c, side="right")) - 1][0]
+    return {"chorus": 0.9, "bridge": 0.2, "intro": 0.3, "outro": 0.3}.get(label, 0.5)
+
+
+@pytest.fixture(scope="module")
+def song_plan(test_library, stage):  # noqa: ANN001, ANN201
+    return plan(make_music(120, SONG, intensity=_energy), 7, test_library, stage, seed=2)
+
+
+def test_nobody_is_hidden_in_any_formation(song_plan, stage) -> None:  # noqa: ANN001
+    for f in song_plan.formations:
+        assert not hidden_mask(f.positions, stage).any(), f.formation.name
+
+
+def test_the_song_uses_the_depth_of_the_stage(song_plan, stage) -> None:  # noqa: ANN001
+    z = np.concatenate([f.positions[:, 1] for f in song_plan.formations])
+    assert np.ptp(z) >= 0.6 * stage.depth_m
+
+
+def test_the_front_centre_place_goes_round(song_plan, stage) -> None:  # noqa: ANN001
+    who = {front_centre_place(f.positions, stage) for f in song_plan.formations} - {None}
+    assert len(who) >= 3
+
+
+def test_a_chorus_features_a_dancer_out_in_front(song_plan) -> None:  # noqa: ANN001
+    featured = [f for f in song_plan.formations if f.featured]
+    assert featured
+    for f in featured:
+        k = f.featured[0]
+        assert f.positions[k, 1] == pytest.approx(f.positions[:, 1].max())
+    assert any(d.rule == "featured" for d in song_plan.decisions)
+
+
+def test_transitions_are_staged_and_keep_the_guarantees(song_plan, stage) -> None:  # noqa: ANN001
+    trs = song_plan.transitions
+    staged = [t for t in trs if np.any(t.transition.window != (0.0, 1.0))]
+    assert len(staged) >= 0.3 * len(trs)
+    for t in trs:
+        assert t.transition.crossings == 0
+        assert t.transition.min_clearance_m >= stage.min_clearance_m - 1e-9
+        assert 2 <= t.end_count - t.start_count <= 8
+
+
+def test_formations_sit_where_they_are_placed_not_shifted_by_eq1(song_plan) -> None:  # noqa: ANN001
+    assert not any("~shift" in f.formation.name for f in song_plan.formations)
+
+
+def test_every_travel_and_formation_decision_is_explained(song_plan) -> None:  # noqa: ANN001
+    text = song_plan.explain()
+    assert "front centre" in text and "rules [formation.audience.depth]" in text
+    assert any(w in text for w in ("ripple", "front row first", "peel off", "centre out", "back row first"))
+
+
+def test_the_canon_offset_follows_the_tempo() -> None:
+    rp = default_rules().repetition
+    assert alloc.canon_delay(90, rp.canon_delay_tempo_bpm, rp.canon_delays_counts) == 1
+    assert alloc.canon_delay(128, rp.canon_delay_tempo_bpm, rp.canon_delays_counts) == 2
+    assert alloc.canon_delay(170, rp.canon_delay_tempo_bpm, rp.canon_delays_counts) == 4
+
+
+def test_a_quick_song_passes_its_canon_two_counts_apart(test_library, stage) -> None:  # noqa: ANN001
+    rep = Repetition(4, "melody", (0, 4, 8, 12), (0.0, 1.0, 2.0, 3.0))
+    m = make_music(
+        128, [("intro", 16), ("A", 32)], repetitions=[rep], intensity=lambda c: 0.3 if c < 16 else 0.7
+    )
+    p = plan(m, 6, test_library, stage, seed=1)
+    canon = [s for s in p.slots if s.role == "canon" and s.start_count < 16]
+    assert canon
+    starts = sorted({min(s.start_count for s in canon if s.dancer == k) for k in range(6)})
+    assert set(np.diff(starts)) == {2}
+
+
+def test_a_v_passes_the_canon_out_from_its_point() -> None:
+    v = np.array([[-2.8, -1.2], [2.8, -1.2], [-1.4, 0.0], [1.4, 0.0], [0.0, 1.2]])
+    order, name = alloc.canon_order(v, reverse=False)
+    assert name == "centre out" and order[0] == 4
+    assert [abs(v[k, 0]) for k in order] == sorted(abs(v[k, 0]) for k in order)
