@@ -115,7 +115,7 @@ class Centre:
         """``tr``, or the same formation with the next dancer of the turn order front centre (eq. (1) for
         the others) when that keeps every guarantee and the reach; with the dancers front centre (the
         featured duo in a group without a centre place) and the reason."""
-        form, places = tr.formation, []
+        form, places = tr.formation, list[int]()
         if featured:
             out = stepped_out(form, stage, self.step_m)
             if out is not None:

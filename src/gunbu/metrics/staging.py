@@ -105,8 +105,8 @@ def canon_report(doc: dict[str, Any]) -> list[dict[str, Any]]:
         starts = sorted(set(first.values()))
         offset = float(np.min(np.diff(starts))) if len(starts) > 1 else 0.0
         p = _places_at(doc, starts[0])
-        groups = [[k for k in order if first[k] == s0] for s0 in starts]
-        follows = _runs_through_stage(groups, p) if p is not None else ""
+        steps = [[k for k in order if first[k] == s0] for s0 in starts]
+        follows = _runs_through_stage(steps, p) if p is not None else ""
         out.append(
             {
                 "start_count": starts[0],

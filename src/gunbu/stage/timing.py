@@ -34,7 +34,7 @@ SAME_KEY_M = 0.3
 
 def _keys(start: np.ndarray, order: str) -> np.ndarray:
     x, z = start[:, 0], start[:, 1]
-    table = {"x": x, "-x": -x, "z": z, "-z": -z, "|x|": np.abs(x), "-|x|": -np.abs(x)}
+    table: dict[str, np.ndarray] = {"x": x, "-x": -x, "z": z, "-z": -z, "|x|": np.abs(x), "-|x|": -np.abs(x)}
     return table[order]
 
 
