@@ -107,3 +107,21 @@ def test_a_v_passes_the_canon_out_from_its_point() -> None:
     order, name = alloc.canon_order(v, reverse=False)
     assert name == "centre out" and order[0] == 4
     assert [abs(v[k, 0]) for k in order] == sorted(abs(v[k, 0]) for k in order)
+
+
+def test_mirrored_halves_dance_the_mirror_of_their_partner(song_plan) -> None:  # noqa: ANN001
+    mirrors = [d for d in song_plan.decisions if d.rule == "mirror"]
+    assert mirrors
+    for d in mirrors:
+        f = song_plan.formation_at(d.start_count)
+        p = f.positions
+        for r in d.dancers:
+            partner = int(np.argmin(np.linalg.norm(p - p[r] * np.array([-1.0, 1.0]), axis=1)))
+            mine = [s for s in song_plan.slots_for(r) if d.start_count <= s.start_count < d.end_count]
+            theirs = [s for s in song_plan.slots_for(partner) if d.start_count <= s.start_count < d.end_count]
+            assert [(s.start_count, s.end_count) for s in mine] == [
+                (s.start_count, s.end_count) for s in theirs
+            ]
+            for a, b in zip(mine, theirs, strict=True):
+                # the same move, one of them its mirror
+                assert a.move.removesuffix("_mirror") == b.move.removesuffix("_mirror") and a.move != b.move

@@ -20,6 +20,7 @@ from __future__ import annotations
 import numpy as np
 
 from gunbu.choreo.context import PlanContext
+from gunbu.choreo.devices import mirrored_halves
 from gunbu.choreo.fill import fill_timeline
 from gunbu.choreo.formations import choose_formations
 from gunbu.choreo.hooks import hook_sources, repeat_hooks
@@ -60,6 +61,7 @@ def plan(
     returns = hook_sources(designs, rules)
     fill_timeline(tl, designs, graph, ctx, skip=set(returns))  # step 5
     decisions += repeat_hooks(tl, designs, returns, graph, ctx)
+    decisions += mirrored_halves(tl, fp.spans, ctx)  # Gunbu's group device
     decisions.sort(key=lambda x: (x.start_count, x.end_count, x.rule))
     return Plan(
         n_dancers=n,

@@ -95,6 +95,11 @@ class TimingRules:
 
 
 @dataclass(frozen=True)
+class DeviceRules:
+    mirror_labels: tuple[str, ...]
+
+
+@dataclass(frozen=True)
 class FormationRules:
     max_candidates: int
     same_places_m: float
@@ -103,6 +108,7 @@ class FormationRules:
     wide: WideRules
     audience: AudienceRules
     timing: TimingRules
+    devices: DeviceRules
 
     def __post_init__(self) -> None:
         missing = [k for k in SHAPE_KINDS if k not in self.shapes]
