@@ -137,12 +137,23 @@ def open_windows(f: Formation, stage: Stage | None = None) -> Formation | None:
     return Formation(f.name, f.shape, out, fams)
 
 
+# Opened patterns by (name, places, families, stage): every plan of a group size asks for the same ones.
+_OPENED: dict[tuple[str, bytes, frozenset[str], Stage], Formation | None] = {}
+
+
 def audience_ready(pool: list[Formation], stage: Stage) -> list[Formation]:
     """The pool with every formation opened into windows (those the stage is too narrow for are
     dropped); crowds beyond ``[windows] max_dancers`` are left as drawn."""
     if not pool or pool[0].n > WINDOWS.max_dancers:
         return pool
-    out = [g for g in (open_windows(f, stage) for f in pool) if g is not None]
+    out = []
+    for f in pool:
+        key = (f.name, np.asarray(f.positions, dtype=float).tobytes(), f.families, stage)
+        if key not in _OPENED:
+            _OPENED[key] = open_windows(f, stage)
+        g = _OPENED[key]
+        if g is not None:
+            out.append(g)
     return out or pool
 
 
