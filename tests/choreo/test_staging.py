@@ -100,6 +100,10 @@ def test_a_quick_song_passes_its_canon_two_counts_apart(test_library, stage) -> 
     assert canon
     starts = sorted({min(s.start_count for s in canon if s.dancer == k) for k in range(6)})
     assert set(np.diff(starts)) == {2}
+    # a large, clear move is passed along, not a small one
+    assert all(
+        test_library.get(s.move).tags.energy >= default_rules().repetition.canon_min_energy for s in canon
+    )
 
 
 def test_a_v_passes_the_canon_out_from_its_point() -> None:

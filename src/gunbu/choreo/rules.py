@@ -33,6 +33,7 @@ class RepetitionRules:
     canon_delay_tempo_bpm: tuple[float, ...]
     canon_delays_counts: tuple[int, ...]
     max_canon_chain_counts: int
+    canon_min_energy: float
     max_canon_steps: int
     max_canon_waves: int
     min_hit_match: float

@@ -109,7 +109,7 @@ def design_sections(textures: list[SectionTexture], ctx: PlanContext) -> list[Se
         if t.drum is not None:
             _design_drum(d, first, moves, pools, rules, rng)
         if t.canon is not None:
-            _design_canon(d, first, moves, pools, rng)
+            _design_canon(d, first, moves, pools, rng, rules.repetition.canon_min_energy)
         d.shapes, d.shape_rule = shapes_for(d, moves, rules)
         designs.append(d)
     return designs
@@ -182,6 +182,7 @@ def _design_canon(
     moves: dict[str, MoveInfo],
     pools: _Pools,
     rng: np.random.Generator,
+    min_energy: float,
 ) -> None:
     if first and first.canon_move:
         d.canon_move, d.canon_reverse = first.canon_move, first.canon_reverse
@@ -189,8 +190,11 @@ def _design_canon(
     t = d.texture
     assert t.canon is not None
     pool = canon_moves(moves, t.canon.unit_counts, "upper")
+    # Gunbu: a chain reads only with large, clear moves (a chest-height hand roll vanishes among knee
+    # bounces): the moves of at least min_energy, and among them the nearest to the section's energy.
+    pool = [c for c in pool if moves[c].energy >= min_energy] or pool
     pool = [c for c in pool if base_name(c) not in pools.used_canon] or pool  # vary the chains' moves
-    d.canon_move = pick_near_energy(pool, moves, t.energy, rng)
+    d.canon_move = pick_near_energy(pool, moves, max(t.energy, min_energy), rng)
     if d.canon_move:
         pools.used_canon.add(base_name(d.canon_move))
     d.canon_reverse = bool(rng.integers(2))
