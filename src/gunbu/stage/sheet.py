@@ -10,6 +10,7 @@ import math
 from pathlib import Path
 
 from gunbu.errors import InputError
+from gunbu.stage.audience import audience_ready
 from gunbu.stage.library import patterns
 from gunbu.stage.model import Stage
 
@@ -30,14 +31,16 @@ def draw_pattern_sheet(n: int, stage: Stage | None, path: str | Path) -> Path:
         raise InputError(f"{path}: the sheet must end in .png or .pdf")
     if path.parent and not path.parent.exists():
         raise InputError(f"{path.parent}: no such folder; create it or write the sheet elsewhere")
-    forms = patterns(n, stage)
+    # The patterns as the planner offers them: opened into windows, so nobody is hidden from the house.
+    forms = audience_ready(patterns(n, stage), stage)
     cols = 4
     rows = math.ceil(len(forms) / cols)
     aspect = stage.depth_m / stage.width_m
     fig, axes = plt.subplots(rows, cols, figsize=(cols * 3.2, rows * (3.2 * aspect + 0.7)), squeeze=False)
     fig.suptitle(
         f"Gunbu formation patterns for {n} dancer{'s' if n != 1 else ''} "
-        f"— stage {stage.width_m:g} × {stage.depth_m:g} m, spacing ≥ {stage.min_spacing_m:g} m",
+        f"— stage {stage.width_m:g} × {stage.depth_m:g} m, spacing ≥ {stage.min_spacing_m:g} m, "
+        "back rows in windows",
         fontsize=11,
     )
     for ax in axes.ravel():
