@@ -262,7 +262,8 @@ class _Chooser:
         if tr.formation.name in depth_why:
             shape_why += f", {depth_why[tr.formation.name]}"
         featured = label in self.rules.formation.audience.featured_labels
-        tr, who, centre_why = self.centre.rotate(here, tr, self.stage, reach_m, featured)
+        others = tries[wide] if hook is None and wide < len(tries) else []
+        tr, who, centre_why = self.centre.rotate(here, tr, self.stage, reach_m, featured, others)
         self.centre.record(tr.end, self.stage)
         if centre_why:
             shape_why += f"; {centre_why}"

@@ -14,6 +14,8 @@ What a choreographer adds to eq. (1)'s formation timeline, each number in rules.
 
 from __future__ import annotations
 
+from collections.abc import Sequence
+
 import numpy as np
 
 from gunbu.choreo.rules import Rules
@@ -109,50 +111,75 @@ class Centre:
         near = np.linalg.norm(here - place_xz, axis=1)
         return sorted(range(len(here)), key=lambda k: (int(count[k]), int(self.held[k]), float(near[k]), k))
 
-    def rotate(
-        self, here: np.ndarray, tr: Transition, stage: Stage, reach_m: float, featured: bool
-    ) -> tuple[Transition, tuple[int, ...], str]:
-        """``tr``, or the same formation with the next dancer of the turn order front centre (eq. (1) for
-        the others) when that keeps every guarantee and the reach; with the dancers front centre (the
-        featured duo in a group without a centre place) and the reason."""
-        form, places = tr.formation, list[int]()
+    def _centre_places(self, f: Formation, stage: Stage, featured: bool) -> tuple[Formation, list[int]]:
+        """The formation (stepped out for a featured dancer) and its front-centre place(s)."""
         if featured:
-            out = stepped_out(form, stage, self.step_m)
+            out = stepped_out(f, stage, self.step_m)
             if out is not None:
-                form, places = out
-        if not places:
-            one = front_centre_place(form.positions, stage)
-            places = [one] if one is not None else []
-        if not places:
-            return tr, (), ""
-        at = form.positions[places[0]]
+                return out
+        one = front_centre_place(f.positions, stage)
+        return f, ([one] if one is not None else [])
 
-        spots = np.asarray(form.positions[places], dtype=float)
-        spots = np.concatenate([spots, spots * np.array([-1.0, 1.0])])  # the mirror variant's places
-
-        def who(t: Transition) -> tuple[int, ...]:
-            d = np.linalg.norm(t.end[:, None, :] - spots[None, :, :], axis=2).min(axis=1)
-            return tuple(int(k) for k in np.flatnonzero(d < 0.05))
-
+    def rotate(
+        self,
+        here: np.ndarray,
+        tr: Transition,
+        stage: Stage,
+        reach_m: float,
+        featured: bool,
+        others: Sequence[Formation] = (),
+    ) -> tuple[Transition, tuple[int, ...], str]:
+        """``tr``, or the same formation (else one of ``others``, the other candidates within reach) with
+        the next dancer of the turn order front centre (eq. (1) for the others) when that keeps every
+        guarantee and the reach; with the dancers front centre (the featured duo in a group without a
+        centre place) and the reason."""
         now = front_centre_place(tr.end, stage)
-        order = self.turn_order(here, at, featured)
+        forms = []
+        for f in [tr.formation, *[o for o in others if o.pattern != tr.formation.pattern]]:
+            g, places = self._centre_places(f, stage, featured)
+            if places:
+                forms.append((g, places))
+        if not forms:
+            return tr, (), ""
+        g0, p0 = forms[0]
+        order = self.turn_order(here, g0.positions[p0[0]], featured)
         if not featured and now is not None and self.held[now] == self.held[order[0]]:
             return tr, (now,), f"dancer {now + 1} front centre by eq. (1) (their turn)"
-        # Everybody in turn order (each costs one assignment), eq. (1)'s own choice last.
+        # Everybody in turn order (each try costs one assignment), eq. (1)'s own choice last.
         offer = [k for k in order if k != now] + ([now] if now is not None else [])
         for d in offer:
-            cand = plan_pinned(here, form, stage, d, at_xz=at)
-            if cand is not None and acceptable(cand, stage) and cand.longest_distance_m <= reach_m:
-                names = " and ".join(f"dancer {k + 1}" for k in who(cand))
+            for g, places in forms:
+                cand = plan_pinned(here, g, stage, d, at_xz=g.positions[places[0]])
+                if cand is None or not acceptable(cand, stage) or cand.longest_distance_m > reach_m:
+                    continue
+                who = _standing_on(cand.end, g.positions[places])
+                names = " and ".join(f"dancer {k + 1}" for k in who)
+                instead = (
+                    ""
+                    if g.pattern == tr.formation.pattern
+                    else f" (in {g.name} rather than {tr.formation.name})"
+                )
                 if featured:
-                    return cand, who(cand), f"{names} featured: step out front centre, the group frames them"
+                    return (
+                        cand,
+                        who,
+                        f"{names} featured: step out front centre, the group frames them{instead}",
+                    )
                 how = "by eq. (1)" if d == now else "in turn"
-                return cand, who(cand), f"{names} front centre {how}"
+                return cand, who, f"{names} front centre {how}{instead}"
         return (
             tr,
             (() if now is None else (now,)),
             "" if now is None else f"dancer {now + 1} front centre by eq. (1)",
         )
+
+
+def _standing_on(end: np.ndarray, spots: np.ndarray) -> tuple[int, ...]:
+    """The dancers who arrive on ``spots`` (or on their mirror images: a mirrored variant)."""
+    s = np.asarray(spots, dtype=float)
+    s = np.concatenate([s, s * np.array([-1.0, 1.0])])
+    d = np.linalg.norm(end[:, None, :] - s[None, :, :], axis=2).min(axis=1)
+    return tuple(int(k) for k in np.flatnonzero(d < 0.05))
 
 
 def music_counts(
