@@ -66,7 +66,8 @@ def count_levels(music: MusicAnalysis, p: DynamicsParams = DYNAMICS) -> np.ndarr
         b = int(s.start_count)
         a = max(0, b - p.build_counts)
         if s.label in p.peak_labels and b > 0 and out[b - 1] < lv:
-            out[a:b] = np.linspace(out[a], lv, b - a + 1)[1:]
+            # rising count by count from the level before, to just under the peak on its last count
+            out[a:b] = np.linspace(out[a], lv, b - a + 2)[1:-1]
     return out
 
 
