@@ -30,7 +30,10 @@ class AccentRules:
 
 @dataclass(frozen=True)
 class RepetitionRules:
-    canon_delay_counts: int
+    canon_delay_tempo_bpm: tuple[float, ...]
+    canon_delays_counts: tuple[int, ...]
+    max_canon_chain_counts: int
+    canon_min_energy: float
     max_canon_steps: int
     max_canon_waves: int
     min_hit_match: float
@@ -75,12 +78,38 @@ class WideRules:
 
 
 @dataclass(frozen=True)
+class AudienceRules:
+    asymmetric_shapes: tuple[str, ...]
+    depth: Mapping[str, float]
+    featured_labels: tuple[str, ...]
+    featured_step_m: float
+
+
+@dataclass(frozen=True)
+class TimingRules:
+    designs: tuple[str, ...]
+    unison_labels: tuple[str, ...]
+    calm_counts: int
+    lively_counts: int
+    brisk_counts: int
+    min_move_counts: int
+
+
+@dataclass(frozen=True)
+class DeviceRules:
+    mirror_labels: tuple[str, ...]
+
+
+@dataclass(frozen=True)
 class FormationRules:
     max_candidates: int
     same_places_m: float
     min_change_m_per_dancer: float
     shapes: Mapping[str, tuple[str, ...]]
     wide: WideRules
+    audience: AudienceRules
+    timing: TimingRules
+    devices: DeviceRules
 
     def __post_init__(self) -> None:
         missing = [k for k in SHAPE_KINDS if k not in self.shapes]

@@ -23,6 +23,7 @@ import numpy as np
 
 from gunbu.errors import InputError
 from gunbu.stage.assignment import Option, assign, uncross, variants
+from gunbu.stage.audience import front_centre_place
 from gunbu.stage.model import Formation, Stage
 from gunbu.stage.params import TRANSITION
 from gunbu.stage.paths import min_clearance, path_lengths, path_points, path_progress
@@ -231,3 +232,37 @@ def plan_transition(
 
 def _repaired(cur: np.ndarray, r: Repaired) -> Transition:
     return _build(cur, r.option, r.fix, 0, window=r.window, detour=r.detour, note=r.note)
+
+
+def plan_pinned(
+    current: np.ndarray, formation: Formation, stage: Stage, dancer: int, at_xz: np.ndarray | None = None
+) -> Transition | None:
+    """The transition to ``formation`` (or its mirror) with ``dancer`` on its front-centre place (or the
+    place at ``at_xz``) and eq. (1) for everybody else, when that keeps every guarantee: no crossing
+    paths, clearance (short staggers or swings allowed, never a swap that would take the place away).
+    None otherwise."""
+    cur = _validate(current, [formation], stage)
+    need = stage.min_clearance_m - 1e-9
+    best: Transition | None = None
+    for k, f in enumerate(variants([formation], stage, 0.0)):
+        if at_xz is None:
+            place = front_centre_place(f.positions, stage)
+        else:
+            gap = np.linalg.norm(f.positions - np.asarray(at_xz, dtype=float), axis=1)
+            place = int(np.argmin(gap)) if gap.min() < 0.05 else None
+        if place is None:
+            continue
+        opt = assign(cur, f, k, pin=(dancer, place))
+        if uncross(cur, opt, 4 * len(cur), keep=dancer):
+            continue
+        end = f.positions[opt.assignment]
+        if min_clearance(cur, end) >= need:
+            tr = _build(cur, opt, "none", 0)
+        else:
+            fixed = fix_motion(cur, opt, stage, need, stagger=True, curve=True, swap=False)
+            if fixed is None:
+                continue
+            tr = _repaired(cur, fixed)
+        if best is None or tr.total_distance_m < best.total_distance_m:
+            best = tr
+    return best

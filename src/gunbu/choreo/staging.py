@@ -1,0 +1,215 @@
+"""Staging the formations for the house (Gunbu's, beyond METHOD §3.3–3.4).
+
+What a choreographer adds to eq. (1)'s formation timeline, each number in rules.toml
+``[formation.audience]`` and ``[formation.timing]``:
+
+- every formation is opened into windows (nobody hidden from the front-centre seat,
+  :mod:`gunbu.stage.audience`) and kept mirror symmetric unless its shape is asymmetric by nature;
+- each section stands at its own depth (the chorus forward, the intro and the bridge back);
+- the front-centre place goes round the group, or to the featured dancer, who steps out of the group
+  while it frames them;
+- travels take the counts the music gives them (a calm passage glides, an energetic one snaps) and
+  are staged: ripples, the front row first, peel-offs (:mod:`gunbu.stage.timing`).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+
+import numpy as np
+
+from gunbu.choreo.rules import Rules
+from gunbu.stage import Formation, Stage, Transition
+from gunbu.stage.audience import (
+    audience_ready,
+    front_centre_place,
+    front_pair_places,
+    hidden_mask,
+    open_windows,
+)
+from gunbu.stage.timing import designed
+from gunbu.stage.transition import plan_pinned
+
+
+def audience_pool(pool: list[Formation], stage: Stage, rules: Rules) -> list[Formation]:
+    """The pattern pool opened into windows, mirror symmetric unless the shape is asymmetric by rule."""
+    ready = audience_ready(pool, stage)
+    asym = set(rules.formation.audience.asymmetric_shapes)
+    keep = [f for f in ready if "lr_symmetric" in f.families or f.shape in asym]
+    return keep or ready
+
+
+def placed_in_depth(f: Formation, label: str, stage: Stage, rules: Rules) -> tuple[Formation, str]:
+    """``f`` moved up- or downstage for a ``label`` section (rules ``[formation.audience.depth]``), with
+    the reason; ``f`` itself when the section stands mid-stage or the move would hide someone."""
+    share = float(rules.formation.audience.depth.get(label, 0.0))
+    p = np.asarray(f.positions, dtype=float)
+    room = stage.half_z_m - p[:, 1].max() if share > 0 else stage.half_z_m + p[:, 1].min()
+    dz = round(share * max(0.0, float(room)), 2)
+    if abs(dz) < 0.1:
+        return f, ""
+    where = "downstage" if dz > 0 else "upstage"
+    fams = frozenset(f.families - {"fb_symmetric"})
+    g = open_windows(Formation(f"{f.name}~{where}", f.shape, p + np.array([0.0, dz]), fams), stage)
+    if g is None:
+        return f, ""
+    return g, f"{abs(dz):.1f} m {where} for the {label} (rules [formation.audience.depth])"
+
+
+def acceptable(tr: Transition, stage: Stage) -> bool:
+    """Every guarantee of a change: no crossing paths, clearance, nobody hidden where the dancers arrive."""
+    return (
+        int(tr.crossings) == 0
+        and float(tr.min_clearance_m) >= stage.min_clearance_m - 1e-9
+        and not hidden_mask(tr.end, stage).any()
+    )
+
+
+def stepped_out(f: Formation, stage: Stage, step_m: float) -> tuple[Formation, list[int]] | None:
+    """``f`` with its front-centre place (or, in a group without one, its front-centre mirror pair: a
+    featured duo) moved ``step_m`` further downstage: the featured dancers step out of the group, which
+    frames them. With the places that stepped out; None when there is no such place or no room."""
+    one = front_centre_place(f.positions, stage)
+    pair = front_pair_places(f.positions, stage) if one is None else None
+    places = [one] if one is not None else list(pair) if pair is not None else []
+    if not places:
+        return None
+    if "~featured" in f.name:  # a returning hook: its featured place is already out in front
+        return f, places
+    p = np.array(f.positions, dtype=float)
+    others = np.delete(p[:, 1], places)
+    front = max(float(p[places[0], 1]), float(others.max()) if len(others) else -np.inf)
+    # Out in front of everybody, by a step where the stage has room (by half a step at least).
+    z = min(stage.half_z_m, front + step_m)
+    if len(others) and z - float(others.max()) < 0.5 * step_m:
+        return None
+    p[places, 1] = z
+    g = Formation(f"{f.name}~featured", f.shape, p, frozenset(f.families - {"fb_symmetric"}))
+    if g.min_spacing_m() < stage.min_spacing_m - 1e-9 or hidden_mask(p, stage).any():
+        return None
+    return g, places
+
+
+class Centre:
+    """Who stands front centre over the song: the place goes round the group (the dancer who has held it
+    least, the nearest first) or to the featured dancer."""
+
+    def __init__(self, n: int, step_m: float) -> None:
+        self.step_m = step_m
+        self.held = np.zeros(n, dtype=int)
+        self.featured = np.zeros(n, dtype=int)
+
+    def record(self, tr_end: np.ndarray, stage: Stage) -> int | None:
+        d = front_centre_place(tr_end, stage)
+        if d is not None:
+            self.held[d] += 1
+        return d
+
+    def turn_order(self, here: np.ndarray, place_xz: np.ndarray, featured: bool) -> list[int]:
+        """Dancers to offer the front-centre place, best first."""
+        count = self.featured if featured else self.held
+        near = np.linalg.norm(here - place_xz, axis=1)
+        return sorted(range(len(here)), key=lambda k: (int(count[k]), int(self.held[k]), float(near[k]), k))
+
+    def _centre_places(self, f: Formation, stage: Stage, featured: bool) -> tuple[Formation, list[int]]:
+        """The formation (stepped out for a featured dancer) and its front-centre place(s)."""
+        if featured:
+            out = stepped_out(f, stage, self.step_m)
+            if out is not None:
+                return out
+        one = front_centre_place(f.positions, stage)
+        return f, ([one] if one is not None else [])
+
+    def rotate(
+        self,
+        here: np.ndarray,
+        tr: Transition,
+        stage: Stage,
+        reach_m: float,
+        featured: bool,
+        others: Sequence[Formation] = (),
+    ) -> tuple[Transition, tuple[int, ...], str]:
+        """``tr``, or the same formation (else one of ``others``, the other candidates within reach) with
+        the next dancer of the turn order front centre (eq. (1) for the others) when that keeps every
+        guarantee and the reach; with the dancers front centre (the featured duo in a group without a
+        centre place) and the reason."""
+        now = front_centre_place(tr.end, stage)
+        forms = []
+        for f in [tr.formation, *[o for o in others if o.pattern != tr.formation.pattern]]:
+            g, places = self._centre_places(f, stage, featured)
+            if places:
+                forms.append((g, places))
+        if not forms:
+            return tr, (), ""
+        g0, p0 = forms[0]
+        order = self.turn_order(here, g0.positions[p0[0]], featured)
+        if not featured and now is not None and self.held[now] == self.held[order[0]]:
+            return tr, (now,), f"dancer {now + 1} front centre by eq. (1) (their turn)"
+        # Everybody in turn order (each try costs one assignment), eq. (1)'s own choice last.
+        offer = [k for k in order if k != now] + ([now] if now is not None else [])
+        for d in offer:
+            for g, places in forms:
+                cand = plan_pinned(here, g, stage, d, at_xz=g.positions[places[0]])
+                if cand is None or not acceptable(cand, stage) or cand.longest_distance_m > reach_m:
+                    continue
+                who = _standing_on(cand.end, g.positions[places])
+                names = " and ".join(f"dancer {k + 1}" for k in who)
+                instead = (
+                    ""
+                    if g.pattern == tr.formation.pattern
+                    else f" (in {g.name} rather than {tr.formation.name})"
+                )
+                if featured:
+                    return (
+                        cand,
+                        who,
+                        f"{names} featured: step out front centre, the group frames them{instead}",
+                    )
+                how = "by eq. (1)" if d == now else "in turn"
+                return cand, who, f"{names} front centre {how}{instead}"
+        return (
+            tr,
+            (() if now is None else (now,)),
+            "" if now is None else f"dancer {now + 1} front centre by eq. (1)",
+        )
+
+
+def _standing_on(end: np.ndarray, spots: np.ndarray) -> tuple[int, ...]:
+    """The dancers who arrive on ``spots`` (or on their mirror images: a mirrored variant)."""
+    s = np.asarray(spots, dtype=float)
+    s = np.concatenate([s, s * np.array([-1.0, 1.0])])
+    d = np.linalg.norm(end[:, None, :] - s[None, :, :], axis=2).min(axis=1)
+    return tuple(int(k) for k in np.flatnonzero(d < 0.05))
+
+
+def music_counts(
+    energy: float, median: float, high: float, need: int, t_free: int, rules: Rules
+) -> tuple[int, str]:
+    """The counts of a travel from the music (rules ``[formation.timing]``) and why."""
+    tm = rules.formation.timing
+    if energy >= high:
+        want, why = tm.brisk_counts, "the most energetic quarter of the song: a quick change"
+    elif energy >= median:
+        want, why = tm.lively_counts, "a lively section"
+    else:
+        want, why = tm.calm_counts, "a calm section glides in"
+    t = max(rules.travel.min_counts, min(t_free, max(need, want)))
+    return t, f"{t} counts ({why}; the paths need {need})"
+
+
+def design_timing(
+    tr: Transition, counts: int, stage: Stage, rules: Rules, turn: int, label: str
+) -> tuple[Transition, str, int]:
+    """The first timing design from ``turn`` on (rules ``[formation.timing] designs``) that fits, or
+    everybody together; returns (transition, design name, next turn)."""
+    tm = rules.formation.timing
+    if label in tm.unison_labels or tr.window.size and np.any(tr.window != (0.0, 1.0)):
+        return tr, "together", turn
+    step = rules.travel.step_m_per_count * (1.0 + rules.travel.step_tolerance)
+    k = len(tm.designs)
+    for i in range(k):
+        kind = tm.designs[(turn + i) % k]
+        out = designed(tr, kind, counts, stage, tm.min_move_counts, step)
+        if out is not None:
+            return out, kind, (turn + i + 1) % k
+    return tr, "together", turn
