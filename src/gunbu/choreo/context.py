@@ -6,6 +6,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
+from gunbu.choreo.edits import Edits
 from gunbu.choreo.keymotions import MoveInfo
 from gunbu.choreo.rules import Rules
 from gunbu.music.model import MusicAnalysis
@@ -20,3 +21,4 @@ class PlanContext:
     moves: dict[str, MoveInfo]
     rules: Rules
     seed: int
+    edits: Edits | None = None  # the user's pins (gunbu.choreo.pins); None: plan freely

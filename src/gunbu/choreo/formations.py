@@ -10,14 +10,14 @@ comes back in its formation (Gunbu's addition).
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 
 import gunbu.choreo.allocation as alloc
 from gunbu.choreo.context import PlanContext
 from gunbu.choreo.keymotions import MoveInfo, hit_offset
-from gunbu.choreo.model import Decision, FormationSpan, TransitionSpan
+from gunbu.choreo.model import Decision, FormationSpan, PinNote, TransitionSpan
 from gunbu.choreo.rules import Rules, WideRules, counts_text
 from gunbu.choreo.sections import SectionDesign, shape_list
 from gunbu.choreo.seeding import rng_for
@@ -30,6 +30,7 @@ class FormationPlan:
     spans: list[FormationSpan]
     transitions: list[TransitionSpan]
     decisions: list[Decision]
+    pins: list[PinNote] = field(default_factory=list)  # what the user's pins decided (gunbu.choreo.pins)
 
 
 def same_places(a: np.ndarray, b: np.ndarray, tol_m: float) -> bool:
@@ -130,6 +131,10 @@ def choose_formations(designs: list[SectionDesign], ctx: PlanContext) -> Formati
     """The formation timeline of the whole song: the opening formation, then one change per section
     where the rules allow it (see the module docstring)."""
     chooser = _Chooser(designs, ctx)
+    if ctx.edits is not None and ctx.edits.pins_planning:
+        from gunbu.choreo.pins import choose_with_pins  # the user's pins (gunbu.edits/1)
+
+        return choose_with_pins(chooser, designs, ctx)
     chooser.open(designs[0])
     previous_start = 0
     for d in designs[1:]:

@@ -82,6 +82,22 @@ class Decision:
     dancers: tuple[int, ...] = ()
 
 
+@dataclass(frozen=True)
+class PinNote:
+    """What one pin of the user's edits (``gunbu.edits/1``) decided: ``ref`` names the pin
+    (``formations[1]``), ``formations`` the starts of the formations it placed, ``moves`` the
+    (dancer, start) of the moves it put (dancers 0-based)."""
+
+    ref: str
+    kind: str  # formation | move | featured | unison | section
+    start_count: int
+    end_count: int
+    dancers: tuple[int, ...]
+    what: str
+    formations: tuple[int, ...] = ()
+    moves: tuple[tuple[int, int], ...] = ()
+
+
 @dataclass
 class Plan:
     n_dancers: int
@@ -92,6 +108,8 @@ class Plan:
     formations: list[FormationSpan]
     transitions: list[TransitionSpan]
     decisions: list[Decision] = field(default_factory=list)
+    pins: list[PinNote] = field(default_factory=list)  # empty without edits
+    names: dict[int, str] = field(default_factory=dict)  # dancer (0-based) -> the user's name for them
     _by_dancer: dict[int, list[MoveSlot]] = field(default_factory=dict, init=False, repr=False, compare=False)
 
     @property

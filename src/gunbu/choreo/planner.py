@@ -20,11 +20,13 @@ from __future__ import annotations
 import numpy as np
 
 from gunbu.choreo.context import PlanContext
+from gunbu.choreo.edits import Edits
 from gunbu.choreo.fill import fill_timeline
 from gunbu.choreo.formations import choose_formations
 from gunbu.choreo.hooks import hook_sources, repeat_hooks
 from gunbu.choreo.keymotions import move_table
-from gunbu.choreo.model import Plan
+from gunbu.choreo.model import Decision, Plan
+from gunbu.choreo.pins import corrected_music, place_pins
 from gunbu.choreo.placement import place_key_motions
 from gunbu.choreo.rules import Rules, default_rules
 from gunbu.choreo.sections import design_sections
@@ -45,18 +47,25 @@ def plan(
     stage: Stage,
     seed: int = 0,
     rules: Rules | None = None,
+    edits: Edits | None = None,
 ) -> Plan:
-    """The whole choreography of ``music`` for ``n_dancers`` (METHOD §3.1's five steps)."""
+    """The whole choreography of ``music`` for ``n_dancers`` (METHOD §3.1's five steps), around the
+    user's pins when ``edits`` are given (:mod:`gunbu.choreo.pins`)."""
     n = check_dancers(n_dancers)  # step 1
+    music, section_pins = corrected_music(music, edits)  # the user's sections, before anything reads them
     check_music(music)
     rules = rules or default_rules()
-    ctx = PlanContext(music, n, stage, move_table(library), rules, seed)
+    ctx = PlanContext(music, n, stage, move_table(library), rules, seed, edits)
     designs = design_sections(read_textures(music, rules), ctx)  # steps 2 and 3(a)
     fp = choose_formations(designs, ctx)  # steps 3(b) and 4
     tl = Timeline(n, music.n_counts)
-    decisions = list(fp.decisions)
-    decisions += place_key_motions(tl, designs, fp.spans, fp.transitions, ctx)
     graph = library.move_graph()
+    decisions = list(fp.decisions)
+    pinned, move_pins = place_pins(tl, designs, fp.transitions, graph, ctx)  # no-op without edits
+    decisions += pinned + [
+        Decision(p.start_count, p.end_count, "pin", f"{p.ref}: {p.what}") for p in section_pins
+    ]
+    decisions += place_key_motions(tl, designs, fp.spans, fp.transitions, ctx)
     returns = hook_sources(designs, rules)
     fill_timeline(tl, designs, graph, ctx, skip=set(returns))  # step 5
     decisions += repeat_hooks(tl, designs, returns, graph, ctx)
@@ -70,6 +79,8 @@ def plan(
         formations=fp.spans,
         transitions=fp.transitions,
         decisions=decisions,
+        pins=[*section_pins, *fp.pins, *move_pins],
+        names=dict(edits.names) if edits is not None else {},
     )
 
 

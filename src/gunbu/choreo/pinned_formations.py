@@ -1,0 +1,387 @@
+"""Formations the user pinned (``gunbu.edits/1`` ``formations`` and ``featured``), Gunbu's addition.
+
+A formation pin starts a formation at its count: the group stands in the pinned shape, with the
+pinned dancers on their places and the others on the rest of the pattern's places, chosen by eq. (1)
+(METHOD §3.4) with the pinned dancers' destinations fixed. The travel into it keeps every guarantee
+of a planned change — no crossing paths, the clearance of two body radii, a walkable step — and
+takes the counts it needs out of the formation before it (a pinned formation may stand less than two
+eights; the planner's own changes still stand two). Where the pins cannot all hold, one
+:class:`InputError` names them and says why.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+from dataclasses import dataclass
+from typing import TYPE_CHECKING
+
+import numpy as np
+from scipy.optimize import linear_sum_assignment
+from scipy.spatial.distance import cdist
+
+import gunbu.choreo.allocation as alloc
+from gunbu.choreo.edits import FormationPin
+from gunbu.choreo.model import Decision, PinNote
+from gunbu.choreo.sections import SectionDesign
+from gunbu.errors import InputError
+from gunbu.stage import SHAPES, Formation, Stage, Transition, generate, plan_transition
+from gunbu.stage.assignment import Option
+from gunbu.stage.geometry import crossing_pairs
+from gunbu.stage.paths import min_clearance, path_lengths
+from gunbu.stage.repair import fix_motion
+
+if TYPE_CHECKING:
+    from gunbu.choreo.formations import _Chooser as _ChooserLike
+
+# Unpinned dancers keep this much room from a pinned place (two body radii and a hand's breadth).
+ROOM_M = 0.8
+FEATURED_SPACING_M = 1.5
+FEATURED_FROM_FRONT_M = 0.9
+
+
+@dataclass(frozen=True)
+class Pinned:
+    """One formation pin as the planner reads it: its places by dancer (0-based) and who asked."""
+
+    ref: str
+    start_count: int
+    shape: str | None
+    places: dict[int, tuple[float, float]]
+    featured_until: int | None = None  # a featured span's end: the planner may change formation there
+
+
+def featured_places(dancers: tuple[int, ...], stage: Stage) -> dict[int, tuple[float, float]]:
+    """Featured dancers front and centre, side by side (the audience's left first)."""
+    m = len(dancers)
+    spacing = FEATURED_SPACING_M if m < 2 else min(FEATURED_SPACING_M, 2 * stage.half_x_m / (m - 1))
+    z = stage.half_z_m - FEATURED_FROM_FRONT_M
+    return {k: ((i - (m - 1) / 2) * spacing, z) for i, k in enumerate(dancers)}
+
+
+def check_places(pin: Pinned, n: int, stage: Stage) -> None:
+    """Pinned places must name this group's dancers, lie on the stage and leave bodies apart."""
+    for k, (x, z) in pin.places.items():
+        if k >= n:
+            raise InputError(f"{pin.ref}: dancer {k + 1} is pinned but the show has {n} dancers")
+        if not stage.contains(np.array([x, z])):
+            raise InputError(
+                f"{pin.ref}: dancer {k + 1} at ({x:.2f}, {z:.2f}) m is off the {stage.width_m:g} x "
+                f"{stage.depth_m:g} m stage (centres stay {stage.body_radius_m:g} m inside its edges)"
+            )
+    ks = sorted(pin.places)
+    for i, a in enumerate(ks):
+        for b in ks[i + 1 :]:
+            d = math.dist(pin.places[a], pin.places[b])
+            if d < stage.min_clearance_m - 1e-9:
+                raise InputError(
+                    f"{pin.ref}: dancers {a + 1} and {b + 1} are pinned {d:.2f} m apart at count "
+                    f"{pin.start_count}; bodies need {stage.min_clearance_m:.2f} m between centres"
+                )
+
+
+def shape_candidates(
+    pool: list[Formation], shape: str | None, n: int, stage: Stage, ref: str
+) -> list[Formation]:
+    """The patterns a pin's ``shape`` names: a pattern name, else a shape family (METHOD §3.3)."""
+    if shape is None:
+        return pool
+    named = [f for f in pool if f.pattern == shape or f.name == shape]
+    if named:
+        return named
+    by_shape = [f for f in pool if f.shape == shape] or [f for f in pool if shape in f.families]
+    if by_shape:
+        return by_shape
+    if shape in SHAPES:
+        return [generate(n, shape, stage)]
+    raise InputError(
+        f"{ref}: unknown shape {shape!r}; give one of {', '.join(SHAPES)} or a pattern name "
+        f"('gunbu formations --dancers {n} --sheet f.png' draws them)"
+    )
+
+
+def merged_places(f: Formation, places: dict[int, tuple[float, float]], stage: Stage) -> np.ndarray | None:
+    """``f``'s places with the pinned dancers' places put in for the nearest ones; None when a
+    remaining place is within :data:`ROOM_M` of a pinned one. Row k of the result is dancer k's place
+    for pinned dancers; the other rows hold the free places in ``f``'s order."""
+    n = f.n
+    pinned = sorted(places)
+    q = np.array([places[k] for k in pinned], dtype=float).reshape(-1, 2)
+    p = np.asarray(f.positions, dtype=float)
+    _rows, cols = linear_sum_assignment(cdist(q, p))
+    free = [j for j in range(n) if j not in set(cols.tolist())]
+    rest = p[free]
+    if len(rest) and len(q) and float(cdist(rest, q).min()) < ROOM_M:
+        return None
+    if not stage.contains(rest):
+        return None
+    out = np.zeros((n, 2))
+    others = [k for k in range(n) if k not in places]
+    out[pinned] = q
+    out[others] = rest
+    return out
+
+
+def pinned_transition(
+    here: np.ndarray, target: np.ndarray, fixed: list[int], f: Formation, stage: Stage
+) -> Transition | None:
+    """Eq. (1) with the pinned dancers' destinations fixed (``target[k]`` for k in ``fixed``): the free
+    dancers take the free places by the least total travel; crossings are untangled among free dancers
+    only; short clearance is fixed by staggers and curves. None when a crossing or contact remains."""
+    n = len(here)
+    free = [k for k in range(n) if k not in set(fixed)]
+    assignment = np.arange(n)
+    if free:
+        rows, cols = linear_sum_assignment(cdist(here[free], target[free]))
+        assignment[np.array(free)[rows]] = np.array(free)[cols]
+    for _ in range(4 * n):
+        pairs = [(int(i), int(j)) for i, j in crossing_pairs(here, target[assignment])]
+        if not pairs:
+            break
+        swappable = [(i, j) for i, j in pairs if i in free and j in free]
+        if not swappable:
+            return None
+        i, j = swappable[0]
+        assignment[[i, j]] = assignment[[j, i]]
+    else:
+        return None
+    end = target[assignment]
+    formation = f.with_positions(target)
+    need = stage.min_clearance_m - 1e-9
+    window, detour = np.tile([0.0, 1.0], (n, 1)), np.zeros((n, 2))
+    clearance, fix = min_clearance(here, end), "none"
+    if clearance < need:
+        opt = Option(formation, assignment.copy(), float(np.linalg.norm(end - here, axis=1).sum()), 0)
+        repaired = fix_motion(here, opt, stage, need, stagger=True, curve=True, swap=False)
+        if repaired is None:
+            return None
+        window = repaired.window if repaired.window is not None else window
+        detour = repaired.detour if repaired.detour is not None else detour
+        clearance, fix = min_clearance(here, end, window, detour), repaired.fix
+    lengths = path_lengths(here, end, detour)
+    return Transition(
+        start=here.copy(),
+        end=end,
+        formation=formation,
+        assignment=assignment,
+        crossings=0,
+        total_distance_m=float(lengths.sum()),
+        longest_distance_m=float(lengths.max()) if n else 0.0,
+        min_clearance_m=float(clearance),
+        fix=fix,
+        window=window,
+        detour_m=detour,
+    )
+
+
+def pinned_change(here: np.ndarray, pin: Pinned, pool: list[Formation], n: int, stage: Stage) -> Transition:
+    """The transition from ``here`` into the formation ``pin`` asks for (see the module docstring)."""
+    check_places(pin, n, stage)
+    cands = shape_candidates(pool, pin.shape, n, stage, pin.ref)
+    if not pin.places:
+        tr = plan_transition(here, cands, stage)
+        if tr.crossings or tr.min_clearance_m < stage.min_clearance_m - 1e-9:
+            raise InputError(
+                f"{pin.ref}: no {pin.shape} formation at count {pin.start_count} is reachable without "
+                "crossing paths or touching; pin another shape or some dancers' places"
+            )
+        return tr
+    best: Transition | None = None
+    tried = 0
+    if len(pin.places) == n:
+        bases = [Formation("custom", pin.shape or "custom", np.array([pin.places[k] for k in range(n)]))]
+    else:
+        bases = [g for f in cands for g in ([f] if "lr_symmetric" in f.families else [f, f.mirrored()])]
+    targets = [(f, t) for f in bases if (t := merged_places(f, pin.places, stage)) is not None]
+    if pin.featured_until is not None:
+        # The accompanying dancers stand behind the featured ones when a pattern allows it.
+        front = min(z for _x, z in pin.places.values())
+        free = [k for k in range(n) if k not in pin.places]
+        behind = [(f, t) for f, t in targets if float(t[free, 1].max()) < front - ROOM_M / 2]
+        targets = behind or targets
+    for f, target in targets:
+        tried += 1
+        got = pinned_transition(here, target, sorted(pin.places), f, stage)
+        if got is not None and (best is None or got.total_distance_m < best.total_distance_m - 1e-9):
+            best = got
+    if best is None:
+        why = (
+            f"every pattern's other places are within {ROOM_M:g} m of a pinned dancer"
+            if not tried
+            else "every way there crosses a pinned dancer's path or touches"
+        )
+        raise InputError(
+            f"{pin.ref}: the formation at count {pin.start_count} cannot hold: {why}; pin more or "
+            "fewer dancers, or another shape"
+        )
+    return best
+
+
+def opening_formation(pin: Pinned, pool: list[Formation], n: int, stage: Stage) -> Formation:
+    """The opening formation (count 0) a pin asks for; dancer 1 on the audience's left among the free."""
+    check_places(pin, n, stage)
+    cands = shape_candidates(pool, pin.shape, n, stage, pin.ref)
+    if len(pin.places) == n:
+        return Formation("custom", pin.shape or "custom", np.array([pin.places[k] for k in range(n)]))
+    for f in (g for c in cands for g in (c, c.mirrored())):
+        target = merged_places(f, pin.places, stage)
+        if target is None:
+            continue
+        free = [k for k in range(n) if k not in pin.places]
+        order = alloc.stage_order(target[free])
+        target[free] = target[free][order]
+        return f.with_positions(target)
+    raise InputError(
+        f"{pin.ref}: the opening formation cannot hold: every pattern's other places are within "
+        f"{ROOM_M:g} m of a pinned dancer; pin more or fewer dancers, or another shape"
+    )
+
+
+def shifted_design(d: SectionDesign, count: int) -> SectionDesign:
+    """``d`` as if it began at ``count`` (the texts and draws of a change inside a section)."""
+    return dataclasses.replace(d, texture=dataclasses.replace(d.texture, start_count=count))
+
+
+def pin_note(pin: Pinned, what: str) -> tuple[PinNote, Decision]:
+    note = PinNote(
+        pin.ref,
+        "formation",
+        pin.start_count,
+        pin.start_count,
+        tuple(sorted(pin.places)),
+        what,
+        (pin.start_count,),
+    )
+    return note, Decision(pin.start_count, pin.start_count, "pin", f"{pin.ref}: {what}", note.dancers)
+
+
+def pins_of(
+    formations: tuple[FormationPin, ...], featured: list[tuple[str, int, int, tuple[int, ...]]], stage: Stage
+) -> list[Pinned]:
+    """The formation pins in count order: the user's, then a featured span's where no user pin starts."""
+    out = [Pinned(f.ref, f.start_count, f.shape, {k: (x, z) for k, x, z in f.positions}) for f in formations]
+    taken = {p.start_count for p in out}
+    for ref, s, e, dancers in featured:
+        if s not in taken:
+            out.append(Pinned(ref, s, None, featured_places(dancers, stage), featured_until=e))
+    return sorted(out, key=lambda p: p.start_count)
+
+
+def travel_need(longest_m: float, min_counts: int, step_m: float) -> int:
+    """Counts a pinned travel needs: the longest path at a comfortable step, even (METHOD §3.4)."""
+    need = math.ceil(max(0.0, longest_m) / step_m - 1e-9)
+    need += need % 2
+    return max(min_counts, need)
+
+
+def choose_pinned(
+    ch: _ChooserLike, designs: list[SectionDesign], pins: list[Pinned], blocked: list[tuple[int, int, str]]
+) -> list[PinNote]:
+    """The formation timeline with ``pins``: the chooser's own changes at section starts, except
+    where a pinned formation comes too soon after; the pinned changes at their counts. ``blocked``:
+    (start, end, ref) of pinned moves, which no travel may take."""
+    notes: list[PinNote] = []
+    rules = ch.rules
+    min_hold, max_travel = rules.structure.min_hold_counts, rules.travel.max_counts
+    if pins and pins[0].start_count == 0:
+        first = pins[0]
+        f = opening_formation(first, ch.pool, ch.n, ch.stage)
+        ch.current = f
+        note, dec = pin_note(first, f"opening formation {f.name}, pinned")
+        ch.spans.append((0, f, f"{designs[0].texture.label}: {f.name}, pinned by {first.ref}"))
+        ch.decisions.append(dec)
+        notes.append(note)
+        pins = pins[1:]
+    else:
+        ch.open(designs[0])
+    events: list[tuple[int, int, object]] = [(d.start_count, 1, d) for d in designs[1:]]
+    events += [(p.start_count, 0, p) for p in pins]
+    events += [(p.featured_until, 2, p) for p in pins if p.featured_until is not None]
+    previous_start = 0
+    last_pin: Pinned | None = None
+    for count, kind, obj in sorted(events, key=lambda e: (e[0], e[1])):
+        if count >= ch.music.n_counts:
+            continue
+        d = _design_at(designs, count)
+        soon = [p for p in pins if count <= p.start_count < count + min_hold + max_travel and p is not obj]
+        if kind == 0:
+            assert isinstance(obj, Pinned)
+            notes.append(_pinned_travel(ch, d, obj, last_pin, blocked))
+            last_pin = obj
+            continue
+        if kind == 1:
+            entered, previous_start = previous_start, count
+        else:
+            entered = previous_start
+        if soon:
+            ch.held(
+                count,
+                f"{d.texture.label} at count {count}: {ch.current.name} kept, the formation pinned "
+                f"by {soon[0].ref} comes at count {soon[0].start_count}",
+            )
+            continue
+        ch.change_at(d if kind == 1 else shifted_design(d, count), entered)
+    return notes
+
+
+def _design_at(designs: list[SectionDesign], count: int) -> SectionDesign:
+    d = designs[0]
+    for x in designs:
+        if x.start_count <= count:
+            d = x
+    return d
+
+
+def _pinned_travel(
+    ch: _ChooserLike, d: SectionDesign, pin: Pinned, last: Pinned | None, blocked: list[tuple[int, int, str]]
+) -> PinNote:
+    """Commit the change into ``pin``'s formation, arriving on its count."""
+    c = pin.start_count
+    here = np.asarray(ch.current.positions, dtype=float)
+    tr = pinned_change(here, pin, ch.pool, ch.n, ch.stage)
+    tr_rules = ch.rules.travel
+    need = travel_need(float(tr.longest_distance_m), tr_rules.min_counts, tr_rules.step_m_per_count)
+    room = c - ch.held_since
+    if need > room:
+        since = (
+            f"the formation pinned by {last.ref} at count {last.start_count}"
+            if last and last.start_count == ch.held_since
+            else f"the formation at count {ch.held_since}"
+        )
+        raise InputError(
+            f"{pin.ref}: the dancers need {need} counts to walk the {float(tr.longest_distance_m):.1f} m "
+            f"into the formation at count {c}, but {since} leaves {room}; move the pins apart"
+        )
+    for s, e, ref in blocked:
+        if s < c and e > c - need:
+            raise InputError(
+                f"{ref} (counts {s}-{e}) falls in the {need}-count travel into the formation pinned by "
+                f"{pin.ref} at count {c}; move one of them"
+            )
+    saved = ch.rules
+    # The chooser's travel counts are capped for its own changes; a pinned one takes what it needs.
+    ch.rules = dataclasses.replace(
+        saved, travel=dataclasses.replace(tr_rules, max_counts=max(need, tr_rules.max_counts))
+    )
+    try:
+        what = f"{tr.formation.name} pinned at count {c}" + (
+            f" ({len(pin.places)} dancers placed)" if pin.places else ""
+        )
+        ch.travel(shifted_design(d, c), tr, need, c, what, _rng(ch, pin))
+    finally:
+        ch.rules = saved
+    start, form, _why = ch.spans[-1]
+    ch.spans[-1] = (start, form, f"{d.texture.label}: {form.name}, pinned by {pin.ref}")
+    kind = "featured" if pin.featured_until is not None else "formation"
+    note, dec = pin_note(
+        pin,
+        f"{what}; travel {need} counts, {int(tr.crossings)} crossings, clearance {float(tr.min_clearance_m):.2f} m",
+    )
+    ch.decisions.append(dec)
+    return dataclasses.replace(note, kind=kind)
+
+
+def _rng(ch: _ChooserLike, pin: Pinned) -> np.random.Generator:
+    from gunbu.choreo.seeding import rng_for
+
+    return rng_for(ch.seed, "pin", pin.ref, pin.start_count)
