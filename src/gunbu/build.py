@@ -8,6 +8,7 @@ from pathlib import Path
 
 from gunbu.choreo import Plan
 from gunbu.choreo import plan as make_plan
+from gunbu.edits import read_edits
 from gunbu.export import (
     recording_for_viewer,
     render_audio,
@@ -75,7 +76,8 @@ def build_show(song: Path, folder: Path, opts: ShowOptions, progress: Progress) 
     if opts.library_dir is not None:
         library = library.merged(Library.from_dir(opts.library_dir))
     stage = Stage() if opts.stage is None else Stage(width_m=opts.stage[0], depth_m=opts.stage[1])
-    plan = make_plan(music, opts.dancers, library, stage, opts.seed)
+    edits = read_edits(opts.edits) if opts.edits is not None else None
+    plan = make_plan(music, opts.dancers, library, stage, opts.seed, edits=edits)
     progress.step(
         f"planned {opts.dancers} dancers: {len(plan.formations)} formations, "
         f"{len(plan.transitions)} transitions"

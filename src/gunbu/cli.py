@@ -15,6 +15,7 @@ from typing import Any
 
 from gunbu.errors import GunbuError, InputError
 from gunbu.progress import Progress
+from gunbu.studio import add_studio_parser, run_studio
 
 EXAMPLES = """\
 examples:
@@ -95,6 +96,7 @@ def _add_show_options(p: argparse.ArgumentParser) -> None:
     )
     p.add_argument("--stage", metavar="WxD", help="stage size in metres (default 10x8)")
     p.add_argument("--explain", action="store_true", help="print why each decision was made, as a timeline")
+    p.add_argument("--edits", type=Path, metavar="FILE", help="plan around the pins of a gunbu.edits/1 file")
     p.add_argument("--force", action="store_true", help="replace an existing output folder")
 
 
@@ -149,6 +151,7 @@ def build_parser() -> argparse.ArgumentParser:
     _add_music_commands(sub, common)
     _add_show_commands(sub, common)
     _add_library_commands(sub, common)
+    add_studio_parser(sub, common)
     return parser
 
 
@@ -316,6 +319,7 @@ def _generate(args: argparse.Namespace, progress: Progress) -> None:
         stage=parse_stage(args.stage),
         explain=args.explain,
         force=args.force,
+        edits=args.edits,
     )
     if args.command == "demo":
         generate_demo(args.song, args.out, opts, progress)
@@ -385,6 +389,7 @@ COMMANDS: dict[str, Callable[[argparse.Namespace, Progress], None]] = {
     "import-bvh": _import_bvh,
     "retarget": _retarget,
     "evaluate": _evaluate,
+    "studio": run_studio,
 }
 
 

@@ -24,6 +24,7 @@ class ShowOptions:
     explain: bool = False
     force: bool = False
     render_audio: bool = True  # benchmarks switch the synthesiser off
+    edits: Path | None = None  # a gunbu.edits/1 file: the user's pins (gunbu.edits)
 
 
 def check_song_path(song: Path) -> Path:
@@ -51,6 +52,10 @@ def check_options(opts: ShowOptions) -> None:
             ) from None
     if opts.midi is not None:
         check_song_path(opts.midi)
+    if opts.edits is not None:
+        from gunbu.edits import read_edits  # light: json and the schema only
+
+        read_edits(opts.edits)
     if opts.library_dir is not None:
         from gunbu.motion import Library  # 0.5 s to import: only when a --library is given
 

@@ -6,7 +6,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-from gunbu.choreo.edits import Edits
+from gunbu.edits import Edits
 from gunbu.choreo.keymotions import MoveInfo
 from gunbu.choreo.rules import Rules
 from gunbu.music.model import MusicAnalysis

@@ -21,7 +21,7 @@ from scipy.optimize import linear_sum_assignment
 from scipy.spatial.distance import cdist
 
 import gunbu.choreo.allocation as alloc
-from gunbu.choreo.edits import FormationPin
+from gunbu.edits import FormationPin
 from gunbu.choreo.model import Decision, PinNote
 from gunbu.choreo.sections import SectionDesign
 from gunbu.errors import InputError

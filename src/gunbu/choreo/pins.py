@@ -1,4 +1,4 @@
-"""Planning around the user's pins (``gunbu.edits/1``, :mod:`gunbu.choreo.edits`), Gunbu's addition.
+"""Planning around the user's pins (``gunbu.edits/1``, :mod:`gunbu.edits`), Gunbu's addition.
 
 The plan is explicit, so a choreographer's corrections can be kept while everything else is planned
 again: the song's sections are corrected before anything reads them (:func:`corrected_music`: the
@@ -16,7 +16,7 @@ import dataclasses
 import numpy as np
 
 from gunbu.choreo.context import PlanContext
-from gunbu.choreo.edits import Edits, MovePin, SpanPin
+from gunbu.edits import Edits, MovePin, SpanPin
 from gunbu.choreo.formations import FormationPlan, _Chooser
 from gunbu.choreo.model import Decision, PinNote, TransitionSpan
 from gunbu.choreo.pinned_formations import choose_pinned, pins_of
@@ -44,9 +44,8 @@ def corrected_music(music: MusicAnalysis, edits: Edits | None) -> tuple[MusicAna
         if p.boundary is False:
             if p.start_count == 0:
                 raise InputError(f"{p.ref}: the song's first section cannot be removed")
-            if p.start_count not in starts:
-                raise InputError(f"{p.ref}: no section starts at count {p.start_count} to remove")
-            del starts[p.start_count]
+            # Declarative, so applying the edits twice (a show planned with them) changes nothing more.
+            starts.pop(p.start_count, None)
             what = f"no section boundary at count {p.start_count}"
         else:
             held = starts[max(c for c in starts if c <= p.start_count)]
@@ -61,12 +60,15 @@ def corrected_music(music: MusicAnalysis, edits: Edits | None) -> tuple[MusicAna
     return dataclasses.replace(music, sections=sections), notes
 
 
+def check_names(edits: Edits | None, n: int) -> None:
+    for k in edits.names if edits is not None else {}:
+        if k >= n:
+            raise InputError(f"dancers: dancer {k + 1} is named but the show has {n} dancers")
+
+
 def check_pins(edits: Edits, ctx: PlanContext) -> None:
     """The pins' counts, dancers and moves exist; no two pins ask for the same counts differently."""
     n, n_counts = ctx.n, ctx.music.n_counts
-    for k in edits.names:
-        if k >= n:
-            raise InputError(f"dancers: dancer {k + 1} is named but the show has {n} dancers")
     for f in edits.formations:
         if f.start_count >= n_counts:
             raise InputError(f"{f.ref}: count {f.start_count} is past the song's last count {n_counts - 1}")

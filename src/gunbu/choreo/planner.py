@@ -20,13 +20,13 @@ from __future__ import annotations
 import numpy as np
 
 from gunbu.choreo.context import PlanContext
-from gunbu.choreo.edits import Edits
+from gunbu.edits import Edits
 from gunbu.choreo.fill import fill_timeline
 from gunbu.choreo.formations import choose_formations
 from gunbu.choreo.hooks import hook_sources, repeat_hooks
 from gunbu.choreo.keymotions import move_table
 from gunbu.choreo.model import Decision, Plan
-from gunbu.choreo.pins import corrected_music, place_pins
+from gunbu.choreo.pins import check_names, corrected_music, place_pins
 from gunbu.choreo.placement import place_key_motions
 from gunbu.choreo.rules import Rules, default_rules
 from gunbu.choreo.sections import design_sections
@@ -52,6 +52,7 @@ def plan(
     """The whole choreography of ``music`` for ``n_dancers`` (METHOD §3.1's five steps), around the
     user's pins when ``edits`` are given (:mod:`gunbu.choreo.pins`)."""
     n = check_dancers(n_dancers)  # step 1
+    check_names(edits, n)
     music, section_pins = corrected_music(music, edits)  # the user's sections, before anything reads them
     check_music(music)
     rules = rules or default_rules()

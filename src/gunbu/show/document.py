@@ -127,10 +127,12 @@ def build_document(
                 "color": dancer_color(k),
                 "node": f"dancer_{k + 1:02d}",
                 "bvh": f"dancers/{k + 1:02d}.bvh",
+                **({"name": plan.names[k]} if k in plan.names else {}),
             }
             for k in range(plan.n_dancers)
         ],
         **_plan_entries(plan),
+        **pin_entries(plan),
         "lights": [_light_entry(t) for t in lights],
         "audio": ({"file": files["audio"], "offset_s": float(audio_offset_s)} if "audio" in files else None),
         "files": dict(sorted(files.items())),
@@ -138,7 +140,8 @@ def build_document(
 
 
 def _plan_entries(plan: Plan) -> dict[str, list[dict[str, Any]]]:
-    """The formations, transitions and moves of the document."""
+    """The formations, transitions and moves of the document (``pin``: the pin that decided it)."""
+    pinned_formations, pinned_moves = _pin_refs(plan)
     return {
         "formations": [
             {
@@ -147,6 +150,7 @@ def _plan_entries(plan: Plan) -> dict[str, list[dict[str, Any]]]:
                 "shape": f.formation.shape,
                 "name": f.formation.pattern,
                 "positions": [[float(x), float(z)] for x, z in f.formation.positions],
+                **({"pin": pinned_formations[f.start_count]} if f.start_count in pinned_formations else {}),
             }
             for f in plan.formations
         ],
@@ -172,10 +176,48 @@ def _plan_entries(plan: Plan) -> dict[str, list[dict[str, Any]]]:
                 "end_count": int(s.end_count),
                 "role": s.role,
                 "reason": s.reason,
+                **(
+                    {"pin": pinned_moves[(s.dancer, s.start_count)]}
+                    if (s.dancer, s.start_count) in pinned_moves
+                    else {}
+                ),
             }
             for s in sorted(plan.slots, key=lambda s: (s.dancer, s.start_count))
         ],
     }
+
+
+def pin_entries(plan: Plan) -> dict[str, list[dict[str, Any]]]:
+    """The user's pins and what each decided (only in a show planned with edits)."""
+    if not plan.pins:
+        return {}
+    by_ref: dict[str, dict[str, Any]] = {}
+    for p in plan.pins:
+        e = by_ref.setdefault(
+            p.ref,
+            {
+                "pin": p.ref,
+                "kind": p.kind,
+                "start_count": p.start_count,
+                "end_count": p.end_count,
+                "dancers": [],
+                "what": [],
+            },
+        )
+        e["start_count"] = min(e["start_count"], p.start_count)
+        e["end_count"] = max(e["end_count"], p.end_count)
+        e["dancers"] = sorted(set(e["dancers"]) | {k + 1 for k in p.dancers})
+        e["what"].append(p.what)
+    return {"pins": [{**e, "what": "; ".join(e["what"])} for e in by_ref.values()]}
+
+
+def _pin_refs(plan: Plan) -> tuple[dict[int, str], dict[tuple[int, int], str]]:
+    formations: dict[int, str] = {}
+    moves: dict[tuple[int, int], str] = {}
+    for p in plan.pins:
+        formations.update({c: p.ref for c in p.formations})
+        moves.update({m: p.ref for m in p.moves})
+    return formations, moves
 
 
 def _light_entry(t: LightTrack) -> dict[str, Any]:
