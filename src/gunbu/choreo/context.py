@@ -6,9 +6,9 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-from gunbu.edits import Edits
 from gunbu.choreo.keymotions import MoveInfo
 from gunbu.choreo.rules import Rules
+from gunbu.edits import Edits
 from gunbu.music.model import MusicAnalysis
 from gunbu.stage import Stage
 

@@ -21,9 +21,9 @@ from scipy.optimize import linear_sum_assignment
 from scipy.spatial.distance import cdist
 
 import gunbu.choreo.allocation as alloc
-from gunbu.edits import FormationPin
 from gunbu.choreo.model import Decision, PinNote
 from gunbu.choreo.sections import SectionDesign
+from gunbu.edits import FormationPin
 from gunbu.errors import InputError
 from gunbu.stage import SHAPES, Formation, Stage, Transition, generate, plan_transition
 from gunbu.stage.assignment import Option

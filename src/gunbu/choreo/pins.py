@@ -16,13 +16,13 @@ import dataclasses
 import numpy as np
 
 from gunbu.choreo.context import PlanContext
-from gunbu.edits import Edits, MovePin, SpanPin
 from gunbu.choreo.formations import FormationPlan, _Chooser
 from gunbu.choreo.model import Decision, PinNote, TransitionSpan
 from gunbu.choreo.pinned_formations import choose_pinned, pins_of
 from gunbu.choreo.sections import SectionDesign
 from gunbu.choreo.seeding import rng_for
 from gunbu.choreo.timeline import Timeline
+from gunbu.edits import Edits, MovePin, SpanPin
 from gunbu.errors import DataError, InputError
 from gunbu.motion import MoveGraph
 from gunbu.music.model import MusicAnalysis, Section

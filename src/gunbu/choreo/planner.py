@@ -20,7 +20,6 @@ from __future__ import annotations
 import numpy as np
 
 from gunbu.choreo.context import PlanContext
-from gunbu.edits import Edits
 from gunbu.choreo.fill import fill_timeline
 from gunbu.choreo.formations import choose_formations
 from gunbu.choreo.hooks import hook_sources, repeat_hooks
@@ -32,6 +31,7 @@ from gunbu.choreo.rules import Rules, default_rules
 from gunbu.choreo.sections import design_sections
 from gunbu.choreo.texture import read_textures
 from gunbu.choreo.timeline import Timeline
+from gunbu.edits import Edits
 from gunbu.errors import InputError
 from gunbu.motion import Library
 from gunbu.music.model import MusicAnalysis
