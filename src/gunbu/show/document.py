@@ -187,6 +187,26 @@ def _plan_entries(plan: Plan) -> dict[str, list[dict[str, Any]]]:
     }
 
 
+def replanned_document(doc: dict[str, Any], plan: Plan) -> dict[str, Any]:
+    """``doc`` (a show of the same song and group) with the plan's music, formations, transitions,
+    moves, pins and names put in; the baked parts (frames, lights, files) stay as they were. What the
+    studio sends after a re-plan, before the show is baked again on save."""
+    out = {k: v for k, v in doc.items() if k != "pins"}
+    out["music"] = plan.music.to_dict()
+    out["dancers"] = [
+        {
+            **{k: v for k, v in d.items() if k != "name"},
+            **({"name": plan.names[i]} if i in plan.names else {}),
+        }
+        for i, d in enumerate(doc["dancers"])
+    ]
+    out.update(_plan_entries(plan))
+    out.update(pin_entries(plan))
+    out = rounded(out)
+    validate_document(out)
+    return out
+
+
 def pin_entries(plan: Plan) -> dict[str, list[dict[str, Any]]]:
     """The user's pins and what each decided (only in a show planned with edits)."""
     if not plan.pins:

@@ -1,0 +1,157 @@
+"""One studio run: the show folder, the edits file, and what a re-plan needs kept in memory (the
+analysed song, the move library and its network, the stage), so a re-plan is only the plan."""
+
+from __future__ import annotations
+
+import json
+import shutil
+import threading
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+from gunbu.edits import Edits, edits_to_dict, parse_edits, read_edits
+from gunbu.errors import InputError
+from gunbu.motion import Library
+from gunbu.music.model import MusicAnalysis
+from gunbu.show.document import read_show_json, replanned_document
+from gunbu.stage import Stage
+
+SAVE_DIR = ".studio-save"  # inside the show folder: the studio writes nowhere else
+
+
+@dataclass
+class Session:
+    folder: Path
+    edits_path: Path
+    show: dict[str, Any]  # the current document (after the last re-plan)
+    music: MusicAnalysis  # the song as analysed, before any section pin
+    library: Library
+    stage: Stage
+    edits: Edits = field(default_factory=Edits)
+    lock: threading.Lock = field(default_factory=threading.Lock)
+
+    @property
+    def n_dancers(self) -> int:
+        return len(self.show["dancers"])
+
+    @property
+    def seed(self) -> int:
+        return int(self.show.get("seed", 0))
+
+    def edits_document(self) -> dict[str, Any]:
+        return edits_to_dict(self.edits)
+
+    def moves(self) -> list[dict[str, Any]]:
+        """The library's moves a pin may name (not the travels), for the page's searchable list."""
+        out = []
+        for name in self.library.names():
+            tags = self.library.tags_of(name)
+            if not tags.travels:
+                counts = self.library.counts_of(name)
+                out.append(
+                    {
+                        "name": name,
+                        "counts": counts,
+                        "category": tags.category,
+                        "energy": round(tags.energy, 2),
+                    }
+                )
+        return out
+
+    def shapes(self) -> list[dict[str, Any]]:
+        """The formation patterns for this group (name, shape, places), for the page's thumbnails."""
+        from gunbu.stage import patterns
+
+        return [
+            {
+                "name": f.pattern,
+                "shape": f.shape,
+                "positions": [[round(float(x), 3), round(float(z), 3)] for x, z in f.positions],
+            }
+            for f in patterns(self.n_dancers, self.stage)
+        ]
+
+    def replan(self, doc: object) -> dict[str, Any]:
+        """The show planned again around the pins of ``doc`` (InputError naming a bad field or pin)."""
+        from gunbu.choreo import plan
+
+        edits = parse_edits(doc, "edits")
+        with self.lock:
+            p = plan(self.music, self.n_dancers, self.library, self.stage, self.seed, edits=edits)
+            self.show = replanned_document(self.show, p)
+            self.edits = edits
+            self._plan = p
+        return self.show
+
+    def save(self, doc: object) -> dict[str, Any]:
+        """Re-plan, then write the edits file and the whole show folder (baked, lit, drawn)."""
+        show = self.replan(doc)
+        with self.lock:
+            text = json.dumps(edits_to_dict(self.edits), ensure_ascii=False, indent=2, sort_keys=False)
+            try:
+                self.edits_path.write_text(text + "\n", encoding="utf-8")
+            except OSError as exc:
+                raise InputError(f"{self.edits_path}: cannot write the edits ({exc.strerror})") from None
+            self.show = write_folder(self.folder, self._plan, self.library, show)
+        return self.show
+
+
+def write_folder(folder: Path, plan: Any, library: Library, show: dict[str, Any]) -> dict[str, Any]:
+    """Bake, light and write the show of ``plan`` over ``folder``'s files, through a scratch folder
+    inside it (each file replaced whole, so a failure leaves the last saved show)."""
+    from gunbu.build import SheetWriter, _write_scene
+    from gunbu.export import write_viewer
+    from gunbu.lighting import design_lights, export_cues
+    from gunbu.show import bake, build_document, write_show_json
+
+    tmp = folder / SAVE_DIR
+    shutil.rmtree(tmp, ignore_errors=True)
+    tmp.mkdir()
+    try:
+        files: dict[str, str] = {}
+        audio = show.get("audio")
+        audio_path = folder / audio["file"] if audio and (folder / audio["file"]).is_file() else None
+        if audio_path is not None:
+            files["audio"] = audio_path.name
+        sheet = SheetWriter(plan, tmp / "formations.pdf", tmp / "formations.png")
+        baked = bake(plan, library, fps=int(show["fps"]))
+        lights = design_lights(plan, baked.energy_per_count, plan.seed) if show.get("lights") else []
+        _write_scene(plan, baked, lights, tmp, files)
+        sheet.finish()
+        files["formations"] = "formations.pdf"
+        if lights:
+            files["lights"] = export_cues(lights, tmp).name
+        offset = float(audio["offset_s"]) if audio else 0.0
+        doc = build_document(plan, baked, lights, files, audio_offset_s=offset)
+        write_show_json(doc, tmp / "show.json")
+        write_viewer(tmp / "show.json", tmp / "scene.glb", audio_path, tmp / "show.html")
+        for path in sorted(tmp.rglob("*")):
+            if path.is_file():
+                dest = folder / path.relative_to(tmp)
+                dest.parent.mkdir(exist_ok=True)
+                path.replace(dest)
+        return read_show_json(folder / "show.json")
+    finally:
+        shutil.rmtree(tmp, ignore_errors=True)
+
+
+def open_session(folder: Path, edits_path: Path | None) -> Session:
+    """The session of a show folder written by ``gunbu generate`` (and its edits file, if any)."""
+    folder = Path(folder)
+    show = read_show_json(folder / "show.json")
+    path = Path(edits_path) if edits_path is not None else folder / "edits.json"
+    edits = read_edits(path) if path.exists() else Edits(song=str(show["song"].get("source", "")))
+    st = show["stage"]
+    stage = Stage(
+        width_m=float(st["width_m"]),
+        depth_m=float(st["depth_m"]),
+        min_spacing_m=float(st["min_spacing_m"]),
+        body_radius_m=float(st["body_radius_m"]),
+    )
+    library = Library.load_builtin()
+    library.move_graph()  # built once here, not on the first re-plan
+    s = Session(folder, path, show, MusicAnalysis.from_dict(show["music"]), library, stage, edits)
+    if edits.pins_planning or edits.names:
+        s.replan(edits_to_dict(edits))
+    return s
