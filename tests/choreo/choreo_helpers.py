@@ -111,3 +111,65 @@ def count_tiling(plan) -> list[str]:  # noqa: ANN001
         if c != plan.n_counts:
             problems.append(f"dancer {k}: slots end at {c}, song has {plan.n_counts} counts")
     return problems
+
+
+def random_edits(p, rng: np.random.Generator, moves: Sequence[str]) -> dict:  # noqa: ANN001
+    """A gunbu.edits/1 document of random but valid pins read off the unpinned plan ``p``: a section
+    relabelled and one added, a formation pinned by its shape and one dancer dragged a little, a
+    dancer's move, a featured and a unison span, all clear of one another and of the travels."""
+    n, n_counts = p.n_dancers, p.n_counts
+    starts = [s.start_count for s in p.music.sections]
+    labels = ["intro", "A", "B", "C", "chorus", "bridge", "interlude", "outro"]
+    doc: dict = {"format": "gunbu.edits/1", "dancers": [{"dancer": 1, "name": "Aki"}]}
+    secs = [s for s in p.music.sections if s.end_count - s.start_count >= 48]
+    doc["sections"] = [{"start_count": int(rng.choice(starts)), "label": str(rng.choice(labels))}]
+    if secs:
+        doc["sections"].append({"start_count": secs[0].start_count + 24, "boundary": True})
+    travel = np.zeros(n_counts + 8, dtype=bool)
+    for t in p.transitions:
+        travel[max(0, t.start_count - 2) : t.end_count + 2] = True
+    long_spans = [f for f in p.formations[1:] if f.n_counts >= 40]
+    formations = []
+    if len(long_spans) > 1:
+        f = long_spans[int(rng.integers(len(long_spans) - 1))]
+        formations.append({"start_count": f.start_count, "shape": f.formation.shape})
+    if len(long_spans) > 1:
+        f = long_spans[-1]
+        pos = f.positions
+        k = int(rng.integers(n))
+        for _ in range(20):
+            q = np.round((pos[k] + rng.uniform(-0.5, 0.5, 2)) * 4) / 4
+            others = np.delete(pos, k, axis=0)
+            if (
+                abs(q[0]) <= 4.5
+                and abs(q[1]) <= 3.5
+                and (n == 1 or np.linalg.norm(others - q, axis=1).min() >= 1.0)
+            ):
+                formations.append(
+                    {
+                        "start_count": f.start_count,
+                        "shape": f.formation.pattern,
+                        "positions": [{"dancer": k + 1, "x": float(q[0]), "z": float(q[1])}],
+                    }
+                )
+                break
+    doc["formations"] = formations
+    free = [c for c in range(8, n_counts - 24, 8) if not travel[c : c + 16].any()]
+    pinned_at = {fp["start_count"] for fp in formations}
+    free = [c for c in free if not any(a - 24 <= c <= a + 16 for a in pinned_at)]
+    if len(free) >= 3:
+        a, b, c = (int(x) for x in sorted(rng.choice(free, size=3, replace=False)))
+        if b - a >= 16 and c - b >= 16:
+            doc["moves"] = [
+                {
+                    "dancer": int(rng.integers(n)) + 1,
+                    "start_count": a + 2,
+                    "move": str(rng.choice(list(moves))),
+                }
+            ]
+            if n >= 2:
+                doc["featured"] = [
+                    {"start_count": b, "end_count": b + 16, "dancers": [int(rng.integers(n)) + 1]}
+                ]
+            doc["unison"] = [{"start_count": c, "end_count": c + 16}]
+    return doc

@@ -68,7 +68,12 @@ def test_section_pins_relabel_add_and_remove_boundaries(music, test_library, sta
         ("outro", 144, 152),
         ("outro", 152, 160),
     ]
-    assert {n.ref for n in p.pins if n.kind == "section"} == {"sections[0]", "sections[1]", "sections[2]", "sections[3]"}
+    assert {n.ref for n in p.pins if n.kind == "section"} == {
+        "sections[0]",
+        "sections[1]",
+        "sections[2]",
+        "sections[3]",
+    }
     # The returning hook follows the corrected structure: the chorus at 112 repeats the one at 16.
     assert any(d.rule == "hook" and d.start_count == 112 for d in p.decisions)
     guarantees(p)

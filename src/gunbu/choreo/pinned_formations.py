@@ -27,7 +27,7 @@ from gunbu.edits import FormationPin
 from gunbu.errors import InputError
 from gunbu.stage import SHAPES, Formation, Stage, Transition, generate, plan_transition
 from gunbu.stage.assignment import Option
-from gunbu.stage.geometry import crossing_pairs
+from gunbu.stage.geometry import crossing_mask, crossing_pairs
 from gunbu.stage.paths import min_clearance, path_lengths
 from gunbu.stage.repair import fix_motion
 
@@ -37,6 +37,7 @@ if TYPE_CHECKING:
 # Unpinned dancers keep this much room from a pinned place (two body radii and a hand's breadth).
 ROOM_M = 0.8
 FEATURED_SPACING_M = 1.5
+CROSSING_PRICE_M = 1000.0  # eq. (1) never pays this to cross a pinned path when it can go round
 FEATURED_FROM_FRONT_M = 0.9
 
 
@@ -132,7 +133,7 @@ def pinned_transition(
     free = [k for k in range(n) if k not in set(fixed)]
     assignment = np.arange(n)
     if free:
-        rows, cols = linear_sum_assignment(cdist(here[free], target[free]))
+        rows, cols = linear_sum_assignment(_free_costs(here, target, free, fixed))
         assignment[np.array(free)[rows]] = np.array(free)[cols]
     for _ in range(4 * n):
         pairs = [(int(i), int(j)) for i, j in crossing_pairs(here, target[assignment])]
@@ -172,6 +173,20 @@ def pinned_transition(
         window=window,
         detour_m=detour,
     )
+
+
+def _free_costs(here: np.ndarray, target: np.ndarray, free: list[int], fixed: list[int]) -> np.ndarray:
+    """Eq. (1)'s distances for the free dancers to the free places, with a path that would cross a
+    pinned dancer's (fixed) path priced out: the free dancers go round the pinned ones."""
+    cost = cdist(here[free], target[free])
+    if not fixed:
+        return cost
+    u, v, k = np.meshgrid(np.arange(len(free)), np.arange(len(free)), np.arange(len(fixed)), indexing="ij")
+    fr, fx = np.array(free), np.array(fixed)
+    crosses = crossing_mask(
+        here[fr[u.ravel()]], target[fr[v.ravel()]], here[fx[k.ravel()]], target[fx[k.ravel()]]
+    ).reshape(u.shape)
+    return cost + CROSSING_PRICE_M * crosses.sum(axis=2)
 
 
 def pinned_change(here: np.ndarray, pin: Pinned, pool: list[Formation], n: int, stage: Stage) -> Transition:
