@@ -1,0 +1,129 @@
+"""The studio's server, through an HTTP client: the token, the JSON it accepts, the files it serves,
+re-plan and save."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import pytest
+from starlette.testclient import TestClient
+
+from gunbu.demo import write_demo_song
+from gunbu.pipeline import ShowOptions, generate
+from gunbu.show.document import read_show_json
+from gunbu.studio.app import create_app
+from gunbu.studio.session import open_session
+
+TOKEN = "test-token-123"
+
+
+@pytest.fixture(scope="module")
+def folder(tmp_path_factory) -> Path:  # noqa: ANN001
+    root = tmp_path_factory.mktemp("studio")
+    song = write_demo_song("paper2", root / "paper2.mid")
+    return generate(song, root / "show", ShowOptions(dancers=4, no_audio=True, render_audio=False))
+
+
+@pytest.fixture
+def client(folder: Path, tmp_path: Path) -> TestClient:
+    session = open_session(folder, tmp_path / "edits.json")
+    return TestClient(create_app(session, TOKEN), headers={"x-gunbu-token": TOKEN})
+
+
+def test_no_token_no_answer(client: TestClient):
+    for path in ("/", "/api/show", "/api/edits", "/files/show.json"):
+        assert client.get(path, headers={"x-gunbu-token": ""}).status_code == 403
+        assert client.get(path + "?token=wrong", headers={"x-gunbu-token": ""}).status_code == 403
+    assert (
+        client.post(
+            "/api/replan", json={"format": "gunbu.edits/1"}, headers={"x-gunbu-token": "x"}
+        ).status_code
+        == 403
+    )
+    assert client.get(f"/api/show?token={TOKEN}", headers={"x-gunbu-token": ""}).status_code == 200
+
+
+def test_only_the_loopback_host_is_answered(client: TestClient):
+    assert client.get("/api/show", headers={"host": "evil.example"}).status_code == 400
+
+
+def test_bad_json_is_refused_naming_the_field(client: TestClient):
+    r = client.post(
+        "/api/replan",
+        json={"format": "gunbu.edits/1", "moves": [{"dancer": 1, "start_count": -4, "move": "x"}]},
+    )
+    assert r.status_code == 400
+    assert "moves/0/start_count" in r.json()["error"]
+    r = client.post("/api/replan", content=b"{not json", headers={"content-type": "application/json"})
+    assert r.status_code == 400 and "not JSON" in r.json()["error"]
+    r = client.post(
+        "/api/replan", content=b"format=1", headers={"content-type": "application/x-www-form-urlencoded"}
+    )
+    assert r.status_code == 400
+    r = client.post(
+        "/api/replan", json={"format": "gunbu.edits/1", "unison": [{"start_count": 0, "end_count": 9999}]}
+    )
+    assert r.status_code == 400 and "unison[0]" in r.json()["error"]
+
+
+def test_paths_outside_the_folder_are_refused(client: TestClient, folder: Path):
+    assert client.get("/files/show.json").status_code == 200
+    for bad in (
+        "/files/..%2F..%2Fetc%2Fpasswd",
+        "/files/%2Fetc%2Fpasswd",
+        "/files/dancers/..%2F..%2Fpaper2.mid",
+    ):
+        assert client.get(bad).status_code == 403, bad
+    (folder.parent / "secret.txt").write_text("no")
+    (folder / "link").symlink_to(folder.parent / "secret.txt")
+    try:
+        assert client.get("/files/link").status_code == 403
+    finally:
+        (folder / "link").unlink()
+
+
+def test_replan_moves_a_dancer_and_save_writes_edits_and_show(
+    client: TestClient, folder: Path, tmp_path: Path
+):
+    show = client.get("/api/show").json()
+    f = show["formations"][1]
+    x, z = f["positions"][0]
+    edits = {
+        "format": "gunbu.edits/1",
+        "dancers": [{"dancer": 2, "name": "Mio"}],
+        "formations": [
+            {
+                "start_count": f["start_count"],
+                "shape": f["name"],
+                "positions": [{"dancer": 1, "x": x + 0.25, "z": z}],
+            }
+        ],
+    }
+    r = client.post("/api/replan", json=edits)
+    assert r.status_code == 200, r.text
+    new = r.json()
+    held = next(g for g in new["formations"] if g["start_count"] == f["start_count"])
+    assert held["positions"][0] == pytest.approx([x + 0.25, z])
+    assert held["pin"] == "formations[0]" and new["dancers"][1]["name"] == "Mio"
+    assert client.get("/api/edits").json() == edits
+    r = client.post("/api/save", json=edits)
+    assert r.status_code == 200, r.text
+    assert json.loads((tmp_path / "edits.json").read_text()) == edits
+    saved = read_show_json(folder / "show.json")
+    held = next(g for g in saved["formations"] if g["start_count"] == f["start_count"])
+    assert held["positions"][0] == pytest.approx([x + 0.25, z])
+    assert not (folder / ".studio-save").exists()
+    assert (folder / "scene.glb").stat().st_size > 0 and (folder / "show.html").stat().st_size > 0
+    # A new session on the saved folder starts from the saved edits.
+    again = TestClient(
+        create_app(open_session(folder, tmp_path / "edits.json"), TOKEN), headers={"x-gunbu-token": TOKEN}
+    )
+    assert again.get("/api/edits").json() == edits
+
+
+def test_library_lists_moves_and_shapes(client: TestClient):
+    lib = client.get("/api/library").json()
+    assert lib["moves"] and all(not m["name"].startswith(("walk_", "jump_", "slide_")) for m in lib["moves"])
+    assert {"name", "shape", "positions"} <= set(lib["shapes"][0])
+    assert len(lib["shapes"][0]["positions"]) == 4
