@@ -16,6 +16,7 @@ import { countAt, chorusOrLast, seekByEight } from './music';
 import { positionsAt } from './formation';
 import { isSoftwareRenderer, parseQuality, rendererName } from './quality';
 import { benchOptions, hideForBreakdown, runBench, type BenchResult } from './bench';
+import { startStudio, studioToken } from './editMode';
 
 declare global {
   interface Window {
@@ -113,9 +114,9 @@ async function init(): Promise<void> {
     if (cameras.mode === 'audience' || cameras.mode === 'top') cameras.set(cameras.mode);
   });
   const clock = await openClock(show, audio, bench !== null);
-  const timeline = createTimeline($('timeline'), show, (t) => clock.seek(t));
+  let timeline = createTimeline($('timeline'), show, (t) => clock.seek(t));
   const countDisplay = createCountDisplay($('count'), show);
-  const formationMap = createFormationMap($('map') as HTMLCanvasElement, $('map-caption'), show);
+  let formationMap = createFormationMap($('map') as HTMLCanvasElement, $('map-caption'), show);
   const controls = createControls({
     clock,
     cameras,
@@ -146,6 +147,17 @@ async function init(): Promise<void> {
   };
 
   window.__gunbuViewer = { ready: true, time: () => tS, clock, show };
+  // Opened by `gunbu studio` (http on 127.0.0.1 with the run's token): the edit mode.
+  const token = studioToken(location);
+  if (token && !bench) {
+    const refresh = () => {
+      timeline = createTimeline($('timeline'), show, (t) => clock.seek(t));
+      formationMap = createFormationMap($('map') as HTMLCanvasElement, $('map-caption'), show);
+    };
+    startStudio({ show, time: () => clock.time(), refresh }, token).catch((e: unknown) =>
+      fail(`The studio stopped: ${(e as Error).message ?? String(e)}`),
+    );
+  }
   $('loading').classList.add('hidden');
   if (bench) {
     clock.seek(chorusOrLast(show.music.sections)?.start_s ?? 0);

@@ -22,9 +22,9 @@ export interface Music {
   intensity?: number[];
 }
 
-export interface Dancer { id: number; label: string; color: string; node: string; bvh?: string }
+export interface Dancer { id: number; label: string; color: string; node: string; bvh?: string; name?: string }
 export type XZ = [number, number];
-export interface Formation { start_count: number; end_count: number; shape: string; name?: string; positions: XZ[] }
+export interface Formation { start_count: number; end_count: number; shape: string; name?: string; positions: XZ[]; pin?: string }
 export interface Transition {
   start_count: number;
   end_count: number;
@@ -36,7 +36,9 @@ export interface Transition {
   fix?: string;
   paths?: XZ[][];
 }
-export interface Move { dancer: number; move: string; start_count: number; end_count: number; role: string; reason: string }
+export interface Move { dancer: number; move: string; start_count: number; end_count: number; role: string; reason: string; pin?: string }
+/** What one of the user's pins (gunbu.edits/1) decided; only in a show planned with edits. */
+export interface Pin { pin: string; kind: string; start_count: number; end_count: number; dancers: number[]; what: string }
 export interface LightCue { t_s: number; color: string; intensity: number; pan_deg?: number; tilt_deg?: number; effect?: string }
 export interface Light { id: number; node: string; position: [number, number, number]; beam_angle_deg?: number; cues: LightCue[] }
 
@@ -57,6 +59,7 @@ export interface Show {
   lights: Light[];
   audio: { file: string; offset_s: number } | null;
   files?: Record<string, string>;
+  pins?: Pin[];
 }
 
 export interface EmbeddedShow {
