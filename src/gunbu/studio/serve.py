@@ -59,4 +59,8 @@ def serve(args: argparse.Namespace, progress: Progress) -> None:
     if not args.no_browser:
         webbrowser.open(url)
     config = uvicorn.Config(create_app(session, token), log_level="warning", lifespan="off")
-    uvicorn.Server(config).run(sockets=[sock])
+    try:
+        uvicorn.Server(config).run(sockets=[sock])
+    except KeyboardInterrupt:
+        pass
+    progress.info("studio stopped")
