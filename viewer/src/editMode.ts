@@ -15,6 +15,7 @@ import {
 export interface StudioHost {
   show: Show;
   time(): number;
+  seek(tS: number): void;
   /** Redraw what reads the show (timeline, formation map) after it changed in place. */
   refresh(): void;
 }
@@ -67,7 +68,8 @@ export async function startStudio(host: StudioHost, token: string): Promise<void
   const redo = el('button', { id: 'studio-redo', title: 'redo (ctrl+shift+z)' }, '↷ redo');
   const replan = el('button', { id: 'studio-replan' }, 're-plan');
   const save = el('button', { id: 'studio-save' }, 'save');
-  tools.append(undo, redo, replan, save);
+  const preview = el('button', { id: 'studio-preview', title: 'bake the new plan and show it in 3D (not saved)' }, '3D preview');
+  tools.append(undo, redo, replan, preview, save);
   const canvas = el('canvas', { id: 'studio-map', width: '320', height: '260' });
   const readout = el('div', { id: 'studio-readout' });
   const shapes = el('div', { id: 'studio-shapes', class: 'studio-row' });
@@ -179,6 +181,19 @@ export async function startStudio(host: StudioHost, token: string): Promise<void
   undo.addEventListener('click', () => { void plan('/api/replan', history.undo()); drawPins(); });
   redo.addEventListener('click', () => { void plan('/api/replan', history.redo()); drawPins(); });
   replan.addEventListener('click', () => void plan('/api/replan', history.current));
+  preview.addEventListener('click', async () => {
+    busy = true;
+    say('baking the 3D preview…');
+    try {
+      await api('/api/preview', {});
+      const at = new URLSearchParams(location.search);
+      at.set('t', host.time().toFixed(2));
+      location.replace(`${location.pathname}?${at.toString()}`);
+    } catch (e) {
+      say((e as Error).message, true);
+      busy = false;
+    }
+  });
   save.addEventListener('click', () => void plan('/api/save', history.current));
   const shiftChange = (delta: number) => {
     const f = formationAt(show, nowCount());
@@ -223,6 +238,8 @@ export async function startStudio(host: StudioHost, token: string): Promise<void
     requestAnimationFrame(tick);
   };
   who.addEventListener('change', () => { shownEight = -1; });
+  const resume = Number(new URLSearchParams(location.search).get('t'));
+  if (resume > 0) host.seek(resume); // back from a 3D preview: the music where it was
   drawPins();
   say('edit mode: drag dancers, pick shapes, swap moves; every edit is planned again');
   window.__gunbuStudio = { ready: true, edits: () => history.current, busy: () => busy, get replans() { return replans; }, map };

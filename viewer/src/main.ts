@@ -154,7 +154,7 @@ async function init(): Promise<void> {
       timeline = createTimeline($('timeline'), show, (t) => clock.seek(t));
       formationMap = createFormationMap($('map') as HTMLCanvasElement, $('map-caption'), show);
     };
-    startStudio({ show, time: () => clock.time(), refresh }, token).catch((e: unknown) =>
+    startStudio({ show, time: () => clock.time(), seek: (t) => clock.seek(t), refresh }, token).catch((e: unknown) =>
       fail(`The studio stopped: ${(e as Error).message ?? String(e)}`),
     );
   }

@@ -141,3 +141,28 @@ test('drag a dancer, re-plan, undo, save, reload the saved edits', async () => {
   const shown = await page.evaluate((s) => window.__gunbuViewer.show.formations.find((g) => g.start_count === s), f.start_count);
   assert.deepEqual(shown.positions[0].map((v) => +v.toFixed(3)), [px, pz]);
 });
+
+test('a shape from the thumbnails, then the 3D preview keeps the music where it was', async () => {
+  const show = await page.evaluate(() => window.__gunbuViewer.show);
+  const f = show.formations[1];
+  const t = show.music.counts_s[f.start_count + 4];
+  await page.evaluate((s) => {
+    const v = window.__gunbuViewer;
+    v.clock.pause();
+    v.clock.seek(s);
+  }, t);
+  await page.waitForFunction((s) => document.getElementById('studio-readout').textContent.includes(`from count ${s}`), f.start_count);
+  const n0 = await page.evaluate(() => window.__gunbuStudio.replans);
+  await page.click('.studio-shape[data-shape="line"]');
+  await replanned(n0);
+  const held = await page.evaluate((s) => window.__gunbuViewer.show.formations.find((g) => g.start_count === s), f.start_count);
+  assert.equal(held.shape, 'line');
+  await page.click('#studio-preview');
+  await page.waitForURL(/[?&]t=/, { timeout: 120_000 });
+  await page.waitForFunction(() => window.__gunbuViewer?.ready && window.__gunbuStudio?.ready, null, { timeout: 60_000 });
+  const baked = await page.evaluate((s) => window.__gunbuViewer.show.formations.find((g) => g.start_count === s), f.start_count);
+  assert.equal(baked.shape, 'line', 'the page now holds the baked preview of the new plan');
+  const now = await page.evaluate(() => window.__gunbuViewer.clock.time());
+  assert.ok(Math.abs(now - t) < 1.0, `the music resumes where it was (${now} vs ${t})`);
+  assert.equal((await page.evaluate(() => window.__gunbuStudio.edits())).formations.at(-1).shape, 'line');
+});

@@ -91,8 +91,11 @@ def create_app(session: Session, token: str) -> Starlette:
     """The studio for ``session``, answering only requests with ``token``."""
 
     async def page(request: Request) -> Response:
-        html = session.folder / "show.html"
-        return HTMLResponse(html.read_text(encoding="utf-8"), headers={"Cache-Control": "no-store"})
+        return HTMLResponse(await run_in_threadpool(session.page), headers={"Cache-Control": "no-store"})
+
+    async def preview(request: Request) -> Response:
+        await run_in_threadpool(session.make_preview)
+        return JSONResponse({"revision": session.revision})
 
     async def show(request: Request) -> Response:
         return JSONResponse(session.show)
@@ -126,6 +129,7 @@ def create_app(session: Session, token: str) -> Starlette:
         Route("/api/library", library),
         Route("/api/replan", replan, methods=["POST"]),
         Route("/api/save", save, methods=["POST"]),
+        Route("/api/preview", preview, methods=["POST"]),
         Route("/files/{path:path}", files),
     ]
     middleware = [

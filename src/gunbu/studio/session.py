@@ -18,6 +18,7 @@ from gunbu.show.document import read_show_json, replanned_document
 from gunbu.stage import Stage
 
 SAVE_DIR = ".studio-save"  # inside the show folder: the studio writes nowhere else
+PREVIEW_DIR = ".studio-preview"
 
 
 @dataclass
@@ -30,6 +31,9 @@ class Session:
     stage: Stage
     edits: Edits = field(default_factory=Edits)
     lock: threading.Lock = field(default_factory=threading.Lock)
+    revision: int = 0  # re-plans so far
+    saved_revision: int = 0  # the revision the show folder holds
+    preview: tuple[int, str] | None = None  # (revision, show.html of that plan, baked but not saved)
 
     @property
     def n_dancers(self) -> int:
@@ -82,7 +86,31 @@ class Session:
             self.show = replanned_document(self.show, p)
             self.edits = edits
             self._plan = p
+            self.revision += 1
         return self.show
+
+    def page(self) -> str:
+        """The page to serve: the saved show.html, or the preview of the last re-plan when one was made."""
+        with self.lock:
+            if (
+                self.preview is not None
+                and self.preview[0] == self.revision
+                and self.revision != self.saved_revision
+            ):
+                return self.preview[1]
+        return (self.folder / "show.html").read_text(encoding="utf-8")
+
+    def make_preview(self) -> None:
+        """Bake the last re-plan into a page (scene, lights, show.html) held in memory, not saved."""
+        with self.lock:
+            if self.revision == self.saved_revision or (self.preview and self.preview[0] == self.revision):
+                return
+            tmp = self.folder / PREVIEW_DIR
+            try:
+                write_folder(tmp, self._plan, self.library, self.show, audio_from=self.folder, sheets=False)
+                self.preview = (self.revision, (tmp / "show.html").read_text(encoding="utf-8"))
+            finally:
+                shutil.rmtree(tmp, ignore_errors=True)
 
     def save(self, doc: object) -> dict[str, Any]:
         """Re-plan, then write the edits file and the whole show folder (baked, lit, drawn)."""
@@ -94,12 +122,22 @@ class Session:
             except OSError as exc:
                 raise InputError(f"{self.edits_path}: cannot write the edits ({exc.strerror})") from None
             self.show = write_folder(self.folder, self._plan, self.library, show)
+            self.saved_revision = self.revision
+            self.preview = None
         return self.show
 
 
-def write_folder(folder: Path, plan: Any, library: Library, show: dict[str, Any]) -> dict[str, Any]:
+def write_folder(
+    folder: Path,
+    plan: Any,
+    library: Library,
+    show: dict[str, Any],
+    audio_from: Path | None = None,
+    sheets: bool = True,
+) -> dict[str, Any]:
     """Bake, light and write the show of ``plan`` over ``folder``'s files, through a scratch folder
-    inside it (each file replaced whole, so a failure leaves the last saved show)."""
+    inside it (each file replaced whole, so a failure leaves the last saved show). ``audio_from``: the
+    folder holding the show's audio (default ``folder``); ``sheets=False`` skips formations.pdf/png."""
     from gunbu.build import SheetWriter, _write_scene
     from gunbu.export import write_viewer
     from gunbu.lighting import design_lights, export_cues
@@ -107,19 +145,21 @@ def write_folder(folder: Path, plan: Any, library: Library, show: dict[str, Any]
 
     tmp = folder / SAVE_DIR
     shutil.rmtree(tmp, ignore_errors=True)
-    tmp.mkdir()
+    tmp.mkdir(parents=True)
     try:
         files: dict[str, str] = {}
         audio = show.get("audio")
-        audio_path = folder / audio["file"] if audio and (folder / audio["file"]).is_file() else None
+        source = audio_from or folder
+        audio_path = source / audio["file"] if audio and (source / audio["file"]).is_file() else None
         if audio_path is not None:
             files["audio"] = audio_path.name
-        sheet = SheetWriter(plan, tmp / "formations.pdf", tmp / "formations.png")
+        sheet = SheetWriter(plan, tmp / "formations.pdf", tmp / "formations.png") if sheets else None
         baked = bake(plan, library, fps=int(show["fps"]))
         lights = design_lights(plan, baked.energy_per_count, plan.seed) if show.get("lights") else []
         _write_scene(plan, baked, lights, tmp, files)
-        sheet.finish()
-        files["formations"] = "formations.pdf"
+        if sheet is not None:
+            sheet.finish()
+            files["formations"] = "formations.pdf"
         if lights:
             files["lights"] = export_cues(lights, tmp).name
         offset = float(audio["offset_s"]) if audio else 0.0
