@@ -204,21 +204,30 @@ def pinned_change(here: np.ndarray, pin: Pinned, pool: list[Formation], n: int, 
     best: Transition | None = None
     tried = 0
     if len(pin.places) == n:
-        bases = [Formation("custom", pin.shape or "custom", np.array([pin.places[k] for k in range(n)]))]
+        tiers = [[Formation("custom", pin.shape or "custom", np.array([pin.places[k] for k in range(n)]))]]
     else:
-        bases = [g for f in cands for g in ([f] if "lr_symmetric" in f.families else [f, f.mirrored()])]
-    targets = [(f, t) for f in bases if (t := merged_places(f, pin.places, stage)) is not None]
-    if pin.featured_until is not None:
-        # The accompanying dancers stand behind the featured ones when a pattern allows it.
-        front = min(z for _x, z in pin.places.values())
-        free = [k for k in range(n) if k not in pin.places]
-        behind = [(f, t) for f, t in targets if float(t[free, 1].max()) < front - ROOM_M / 2]
-        targets = behind or targets
-    for f, target in targets:
-        tried += 1
-        got = pinned_transition(here, target, sorted(pin.places), f, stage)
-        if got is not None and (best is None or got.total_distance_m < best.total_distance_m - 1e-9):
-            best = got
+        # The pin's own patterns first; when no way into them holds, the same shape family, then any
+        # pattern: the pinned places are what the choreographer asked for, the rest is the planner's.
+        family = {f.shape for f in cands}
+        tiers = [
+            cands,
+            [f for f in pool if f.shape in family and all(f is not c for c in cands)],
+            [f for f in pool if f.shape not in family],
+        ]
+    for tier in tiers:
+        bases = [
+            g
+            for f in tier
+            for g in ([f] if "lr_symmetric" in f.families or f.name == "custom" else [f, f.mirrored()])
+        ]
+        targets = _targets(bases, pin, n, stage)
+        for f, target in targets:
+            tried += 1
+            got = pinned_transition(here, target, sorted(pin.places), f, stage)
+            if got is not None and (best is None or got.total_distance_m < best.total_distance_m - 1e-9):
+                best = got
+        if best is not None:
+            break
     if best is None:
         why = (
             f"every pattern's other places are within {ROOM_M:g} m of a pinned dancer"
@@ -230,6 +239,18 @@ def pinned_change(here: np.ndarray, pin: Pinned, pool: list[Formation], n: int, 
             "fewer dancers, or another shape"
         )
     return best
+
+
+def _targets(bases: list[Formation], pin: Pinned, n: int, stage: Stage) -> list[tuple[Formation, np.ndarray]]:
+    """The bases with the pinned places put in (those that leave room), featured ones preferred behind."""
+    targets = [(f, t) for f in bases if (t := merged_places(f, pin.places, stage)) is not None]
+    if pin.featured_until is not None:
+        # The accompanying dancers stand behind the featured ones when a pattern allows it.
+        front = min(z for _x, z in pin.places.values())
+        free = [k for k in range(n) if k not in pin.places]
+        behind = [(f, t) for f, t in targets if float(t[free, 1].max()) < front - ROOM_M / 2]
+        targets = behind or targets
+    return targets
 
 
 def opening_formation(pin: Pinned, pool: list[Formation], n: int, stage: Stage) -> Formation:
