@@ -11,28 +11,20 @@ eights; the planner's own changes still stand two). Where the pins cannot all ho
 
 from __future__ import annotations
 
-import dataclasses
 import math
 from dataclasses import dataclass
-from typing import TYPE_CHECKING
 
 import numpy as np
 from scipy.optimize import linear_sum_assignment
-from scipy.spatial.distance import cdist
+from scipy.spatial.distance import cdist, pdist
 
 import gunbu.choreo.allocation as alloc
-from gunbu.choreo.model import Decision, PinNote
-from gunbu.choreo.sections import SectionDesign
-from gunbu.edits import FormationPin
 from gunbu.errors import InputError
 from gunbu.stage import SHAPES, Formation, Stage, Transition, generate, plan_transition
 from gunbu.stage.assignment import Option
 from gunbu.stage.geometry import crossing_mask, crossing_pairs
 from gunbu.stage.paths import min_clearance, path_lengths
 from gunbu.stage.repair import fix_motion
-
-if TYPE_CHECKING:
-    from gunbu.choreo.formations import _Chooser as _ChooserLike
 
 # Unpinned dancers keep this much room from a pinned place (two body radii and a hand's breadth).
 ROOM_M = 0.8
@@ -102,8 +94,9 @@ def shape_candidates(
 
 
 def merged_places(f: Formation, places: dict[int, tuple[float, float]], stage: Stage) -> np.ndarray | None:
-    """``f``'s places with the pinned dancers' places put in for the nearest ones; None when a
-    remaining place is within :data:`ROOM_M` of a pinned one. Row k of the result is dancer k's place
+    """``f``'s places with the pinned dancers' places put in for the nearest ones, the free places
+    within :data:`ROOM_M` of a pinned one stepped back to that distance; None when that leaves two
+    places closer than :data:`ROOM_M` or one off the stage. Row k of the result is dancer k's place
     for pinned dancers; the other rows hold the free places in ``f``'s order."""
     n = f.n
     pinned = sorted(places)
@@ -111,9 +104,23 @@ def merged_places(f: Formation, places: dict[int, tuple[float, float]], stage: S
     p = np.asarray(f.positions, dtype=float)
     _rows, cols = linear_sum_assignment(cdist(q, p))
     free = [j for j in range(n) if j not in set(cols.tolist())]
-    rest = p[free]
-    if len(rest) and len(q) and float(cdist(rest, q).min()) < ROOM_M:
-        return None
+    rest = p[free].copy()
+    if len(rest) and len(q):
+        # A dragged dancer pushes a neighbour aside a little rather than the whole pattern away.
+        for _ in range(3):
+            d = cdist(rest, q)
+            near = np.argwhere(d < ROOM_M - 1e-9)
+            if len(near) == 0:
+                break
+            for i, j in near:
+                away = rest[i] - q[j]
+                length = float(np.linalg.norm(away))
+                unit = away / length if length > 1e-9 else np.array([1.0, 0.0])
+                rest[i] = q[j] + unit * ROOM_M
+        if float(cdist(rest, q).min()) < ROOM_M - 1e-6:
+            return None
+        if len(rest) > 1 and float(pdist(rest).min()) < ROOM_M - 1e-6:
+            return None
     if not stage.contains(rest):
         return None
     out = np.zeros((n, 2))
@@ -271,153 +278,3 @@ def opening_formation(pin: Pinned, pool: list[Formation], n: int, stage: Stage) 
         f"{pin.ref}: the opening formation cannot hold: every pattern's other places are within "
         f"{ROOM_M:g} m of a pinned dancer; pin more or fewer dancers, or another shape"
     )
-
-
-def shifted_design(d: SectionDesign, count: int) -> SectionDesign:
-    """``d`` as if it began at ``count`` (the texts and draws of a change inside a section)."""
-    return dataclasses.replace(d, texture=dataclasses.replace(d.texture, start_count=count))
-
-
-def pin_note(pin: Pinned, what: str) -> tuple[PinNote, Decision]:
-    note = PinNote(
-        pin.ref,
-        "formation",
-        pin.start_count,
-        pin.start_count,
-        tuple(sorted(pin.places)),
-        what,
-        (pin.start_count,),
-    )
-    return note, Decision(pin.start_count, pin.start_count, "pin", f"{pin.ref}: {what}", note.dancers)
-
-
-def pins_of(
-    formations: tuple[FormationPin, ...], featured: list[tuple[str, int, int, tuple[int, ...]]], stage: Stage
-) -> list[Pinned]:
-    """The formation pins in count order: the user's, then a featured span's where no user pin starts."""
-    out = [Pinned(f.ref, f.start_count, f.shape, {k: (x, z) for k, x, z in f.positions}) for f in formations]
-    taken = {p.start_count for p in out}
-    for ref, s, e, dancers in featured:
-        if s not in taken:
-            out.append(Pinned(ref, s, None, featured_places(dancers, stage), featured_until=e))
-    return sorted(out, key=lambda p: p.start_count)
-
-
-def travel_need(longest_m: float, min_counts: int, step_m: float) -> int:
-    """Counts a pinned travel needs: the longest path at a comfortable step, even (METHOD §3.4)."""
-    need = math.ceil(max(0.0, longest_m) / step_m - 1e-9)
-    need += need % 2
-    return max(min_counts, need)
-
-
-def choose_pinned(
-    ch: _ChooserLike, designs: list[SectionDesign], pins: list[Pinned], blocked: list[tuple[int, int, str]]
-) -> list[PinNote]:
-    """The formation timeline with ``pins``: the chooser's own changes at section starts, except
-    where a pinned formation comes too soon after; the pinned changes at their counts. ``blocked``:
-    (start, end, ref) of pinned moves, which no travel may take."""
-    notes: list[PinNote] = []
-    rules = ch.rules
-    min_hold, max_travel = rules.structure.min_hold_counts, rules.travel.max_counts
-    if pins and pins[0].start_count == 0:
-        first = pins[0]
-        f = opening_formation(first, ch.pool, ch.n, ch.stage)
-        ch.current = f
-        note, dec = pin_note(first, f"opening formation {f.name}, pinned")
-        ch.spans.append((0, f, f"{designs[0].texture.label}: {f.name}, pinned by {first.ref}"))
-        ch.decisions.append(dec)
-        notes.append(note)
-        pins = pins[1:]
-    else:
-        ch.open(designs[0])
-    events: list[tuple[int, int, object]] = [(d.start_count, 1, d) for d in designs[1:]]
-    events += [(p.start_count, 0, p) for p in pins]
-    events += [(p.featured_until, 2, p) for p in pins if p.featured_until is not None]
-    previous_start = 0
-    last_pin: Pinned | None = None
-    for count, kind, obj in sorted(events, key=lambda e: (e[0], e[1])):
-        if count >= ch.music.n_counts:
-            continue
-        d = _design_at(designs, count)
-        soon = [p for p in pins if count <= p.start_count < count + min_hold + max_travel and p is not obj]
-        if kind == 0:
-            assert isinstance(obj, Pinned)
-            notes.append(_pinned_travel(ch, d, obj, last_pin, blocked))
-            last_pin = obj
-            continue
-        if kind == 1:
-            entered, previous_start = previous_start, count
-        else:
-            entered = previous_start
-        if soon:
-            ch.held(
-                count,
-                f"{d.texture.label} at count {count}: {ch.current.name} kept, the formation pinned "
-                f"by {soon[0].ref} comes at count {soon[0].start_count}",
-            )
-            continue
-        ch.change_at(d if kind == 1 else shifted_design(d, count), entered)
-    return notes
-
-
-def _design_at(designs: list[SectionDesign], count: int) -> SectionDesign:
-    d = designs[0]
-    for x in designs:
-        if x.start_count <= count:
-            d = x
-    return d
-
-
-def _pinned_travel(
-    ch: _ChooserLike, d: SectionDesign, pin: Pinned, last: Pinned | None, blocked: list[tuple[int, int, str]]
-) -> PinNote:
-    """Commit the change into ``pin``'s formation, arriving on its count."""
-    c = pin.start_count
-    here = np.asarray(ch.current.positions, dtype=float)
-    tr = pinned_change(here, pin, ch.pool, ch.n, ch.stage)
-    tr_rules = ch.rules.travel
-    need = travel_need(float(tr.longest_distance_m), tr_rules.min_counts, tr_rules.step_m_per_count)
-    room = c - ch.held_since
-    if need > room:
-        since = (
-            f"the formation pinned by {last.ref} at count {last.start_count}"
-            if last and last.start_count == ch.held_since
-            else f"the formation at count {ch.held_since}"
-        )
-        raise InputError(
-            f"{pin.ref}: the dancers need {need} counts to walk the {float(tr.longest_distance_m):.1f} m "
-            f"into the formation at count {c}, but {since} leaves {room}; move the pins apart"
-        )
-    for s, e, ref in blocked:
-        if s < c and e > c - need:
-            raise InputError(
-                f"{ref} (counts {s}-{e}) falls in the {need}-count travel into the formation pinned by "
-                f"{pin.ref} at count {c}; move one of them"
-            )
-    saved = ch.rules
-    # The chooser's travel counts are capped for its own changes; a pinned one takes what it needs.
-    ch.rules = dataclasses.replace(
-        saved, travel=dataclasses.replace(tr_rules, max_counts=max(need, tr_rules.max_counts))
-    )
-    try:
-        what = f"{tr.formation.name} pinned at count {c}" + (
-            f" ({len(pin.places)} dancers placed)" if pin.places else ""
-        )
-        ch.travel(shifted_design(d, c), tr, need, c, what, _rng(ch, pin))
-    finally:
-        ch.rules = saved
-    start, form, _why = ch.spans[-1]
-    ch.spans[-1] = (start, form, f"{d.texture.label}: {form.name}, pinned by {pin.ref}")
-    kind = "featured" if pin.featured_until is not None else "formation"
-    note, dec = pin_note(
-        pin,
-        f"{what}; travel {need} counts, {int(tr.crossings)} crossings, clearance {float(tr.min_clearance_m):.2f} m",
-    )
-    ch.decisions.append(dec)
-    return dataclasses.replace(note, kind=kind)
-
-
-def _rng(ch: _ChooserLike, pin: Pinned) -> np.random.Generator:
-    from gunbu.choreo.seeding import rng_for
-
-    return rng_for(ch.seed, "pin", pin.ref, pin.start_count)

@@ -3,7 +3,7 @@
 The plan is explicit, so a choreographer's corrections can be kept while everything else is planned
 again: the song's sections are corrected before anything reads them (:func:`corrected_music`: the
 plan, the returning hooks and the lights follow), formation pins start formations at their counts
-(:mod:`gunbu.choreo.pinned_formations`), and after the travels are on the timeline the pinned moves,
+(:mod:`gunbu.choreo.pinned_changes`, :mod:`gunbu.choreo.pinned_formations`), and after the travels are on the timeline the pinned moves,
 the unison spans and the featured spans are put on it before the key motions (which then go to the
 dancers still free, METHOD §3.1 step 3(b)). Every pin's effect is recorded as a :class:`PinNote`.
 Pins that cannot all hold raise one :class:`InputError` naming them.
@@ -18,7 +18,7 @@ import numpy as np
 from gunbu.choreo.context import PlanContext
 from gunbu.choreo.formations import FormationPlan, _Chooser
 from gunbu.choreo.model import Decision, PinNote, TransitionSpan
-from gunbu.choreo.pinned_formations import choose_pinned, pins_of
+from gunbu.choreo.pinned_changes import choose_pinned, pins_of
 from gunbu.choreo.sections import SectionDesign
 from gunbu.choreo.seeding import rng_for
 from gunbu.choreo.timeline import Timeline
