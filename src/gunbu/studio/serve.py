@@ -13,36 +13,38 @@ from gunbu.progress import Progress
 HOST = "127.0.0.1"  # never another interface: the studio is for the person at this machine
 
 
-def show_folder(args: argparse.Namespace, progress: Progress) -> Path:
-    """The folder to edit: SHOWDIR itself, or SONG's show (generated first when there is none)."""
+def show_folder(args: argparse.Namespace, progress: Progress) -> tuple[Path, Path | None]:
+    """(the folder to edit, the song or None): SHOWDIR itself, or SONG's show (generated first when
+    there is none)."""
     target = Path(args.target)
     if target.is_dir():
         if not (target / "show.json").is_file():
             raise InputError(
                 f"{target}: no show.json here; give a folder written by 'gunbu generate' or a song"
             )
-        return target
+        return target, None
     from gunbu.pipeline import ShowOptions, check_song_path, generate
 
     song = check_song_path(target)
     folder = Path(args.out) if args.out is not None else Path("out") / song.stem
     if (folder / "show.json").is_file():
         progress.info(f"editing the show already in {folder} (delete it to generate again)")
-        return folder
+        return folder, song
     edits = args.edits if args.edits is not None and Path(args.edits).exists() else None
-    return generate(song, folder, ShowOptions(dancers=args.dancers, seed=args.seed, edits=edits), progress)
+    opts = ShowOptions(dancers=args.dancers, seed=args.seed, edits=edits)
+    return generate(song, folder, opts, progress), song
 
 
 def serve(args: argparse.Namespace, progress: Progress) -> None:
     if not 0 <= args.port <= 65535:
         raise InputError(f"--port must be 0..65535, got {args.port}")
-    folder = show_folder(args, progress)
+    folder, song = show_folder(args, progress)
     import uvicorn
 
     from gunbu.studio.app import create_app, new_token
     from gunbu.studio.session import open_session
 
-    session = open_session(folder, args.edits)
+    session = open_session(folder, args.edits, song)
     token = new_token()
     sock = socket.socket(socket.AF_INET, socket.SOCK_STREAM)
     sock.setsockopt(socket.SOL_SOCKET, socket.SO_REUSEADDR, 1)

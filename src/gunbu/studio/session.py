@@ -176,8 +176,10 @@ def write_folder(
         shutil.rmtree(tmp, ignore_errors=True)
 
 
-def open_session(folder: Path, edits_path: Path | None) -> Session:
-    """The session of a show folder written by ``gunbu generate`` (and its edits file, if any)."""
+def open_session(folder: Path, edits_path: Path | None, song: Path | None = None) -> Session:
+    """The session of a show folder written by ``gunbu generate`` (and its edits file, if any). The
+    song is analysed once here when given (and not a recording with a separate MIDI); else the analysis
+    is show.json's, whose sections already hold the show's section pins."""
     folder = Path(folder)
     show = read_show_json(folder / "show.json")
     path = Path(edits_path) if edits_path is not None else folder / "edits.json"
@@ -191,7 +193,12 @@ def open_session(folder: Path, edits_path: Path | None) -> Session:
     )
     library = Library.load_builtin()
     library.move_graph()  # built once here, not on the first re-plan
-    s = Session(folder, path, show, MusicAnalysis.from_dict(show["music"]), library, stage, edits)
+    music = MusicAnalysis.from_dict(show["music"])
+    if song is not None:
+        from gunbu.music import analyze
+
+        music = analyze(song)
+    s = Session(folder, path, show, music, library, stage, edits)
     if edits.pins_planning or edits.names:
         s.replan(edits_to_dict(edits))
     return s
