@@ -106,7 +106,9 @@ def replan_rows(path: Path, name: str) -> list[str]:
     for n in (7, 12):
         folder = show_folder(path, n)
         session = open_session(folder, folder / "bench-edits.json")
-        client = TestClient(create_app(session, "t"), headers={"x-gunbu-token": "t"})
+        client = TestClient(
+            create_app(session, "t"), base_url="http://127.0.0.1", headers={"x-gunbu-token": "t"}
+        )
         doc = edits_for(session.show)
         r = client.post("/api/replan", json=doc)
         if r.status_code != 200:

@@ -16,6 +16,7 @@ from gunbu.studio.app import create_app
 from gunbu.studio.session import open_session
 
 TOKEN = "test-token-123"
+LOCAL = "http://127.0.0.1:8765"  # the Host the studio answers (it refuses any other)
 
 
 @pytest.fixture(scope="module")
@@ -28,7 +29,7 @@ def folder(tmp_path_factory) -> Path:  # noqa: ANN001
 @pytest.fixture
 def client(folder: Path, tmp_path: Path) -> TestClient:
     session = open_session(folder, tmp_path / "edits.json")
-    return TestClient(create_app(session, TOKEN), headers={"x-gunbu-token": TOKEN})
+    return TestClient(create_app(session, TOKEN), base_url=LOCAL, headers={"x-gunbu-token": TOKEN})
 
 
 def test_no_token_no_answer(client: TestClient):
@@ -46,6 +47,8 @@ def test_no_token_no_answer(client: TestClient):
 
 def test_only_the_loopback_host_is_answered(client: TestClient):
     assert client.get("/api/show", headers={"host": "evil.example"}).status_code == 400
+    assert client.get("/api/show", headers={"host": "testserver"}).status_code == 400
+    assert client.get("/api/show", headers={"host": "localhost:8765"}).status_code == 200
 
 
 def test_bad_json_is_refused_naming_the_field(client: TestClient):
@@ -117,7 +120,9 @@ def test_replan_moves_a_dancer_and_save_writes_edits_and_show(
     assert (folder / "scene.glb").stat().st_size > 0 and (folder / "show.html").stat().st_size > 0
     # A new session on the saved folder starts from the saved edits.
     again = TestClient(
-        create_app(open_session(folder, tmp_path / "edits.json"), TOKEN), headers={"x-gunbu-token": TOKEN}
+        create_app(open_session(folder, tmp_path / "edits.json"), TOKEN),
+        base_url=LOCAL,
+        headers={"x-gunbu-token": TOKEN},
     )
     assert again.get("/api/edits").json() == edits
 

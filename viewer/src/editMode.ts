@@ -102,7 +102,10 @@ export async function startStudio(host: StudioHost, token: string): Promise<void
   show.dancers.forEach((d, i) => {
     const input = el('input', { 'data-dancer': String(i + 1), placeholder: `name ${d.id}`, maxlength: '40', size: '6' });
     input.value = d.name ?? '';
-    input.addEventListener('change', () => edit((doc) => setName(doc, i + 1, input.value)));
+    input.addEventListener('change', () => {
+      who.options[i].textContent = `${d.id} ${input.value.trim()}`.trim();
+      edit((doc) => setName(doc, i + 1, input.value));
+    });
     names.append(input);
   });
   const pins = el('ul', { id: 'studio-pins' });

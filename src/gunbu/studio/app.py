@@ -28,7 +28,7 @@ from gunbu.studio.session import Session
 
 MAX_BODY_BYTES = 2_000_000
 TOKEN_HEADER = "x-gunbu-token"
-LOOPBACK_HOSTS = ["127.0.0.1", "localhost", "testserver"]
+LOOPBACK_HOSTS = ["127.0.0.1", "localhost"]
 
 
 def new_token() -> str:
