@@ -11,6 +11,7 @@ from pathlib import Path
 
 from gunbu.choreo import Plan
 from gunbu.choreo import plan as make_plan
+from gunbu.edits import read_edits
 from gunbu.export import (
     MidiRender,
     recording_for_viewer,
@@ -129,7 +130,8 @@ def _build(
     if opts.library_dir is not None:
         library = library.merged(Library.from_dir(opts.library_dir))
     stage = Stage() if opts.stage is None else Stage(width_m=opts.stage[0], depth_m=opts.stage[1])
-    plan = make_plan(music, opts.dancers, library, stage, opts.seed, style=opts.style)
+    edits = read_edits(opts.edits) if opts.edits is not None else None
+    plan = make_plan(music, opts.dancers, library, stage, opts.seed, style=opts.style, edits=edits)
     progress.step(
         f"planned {opts.dancers} dancers: {len(plan.formations)} formations, "
         f"{len(plan.transitions)} transitions"

@@ -17,6 +17,7 @@ from typing import Any
 from gunbu.cli_render import add_character_options, add_render_command, render_command, render_options
 from gunbu.errors import GunbuError, InputError
 from gunbu.progress import Progress
+from gunbu.studio import add_studio_parser, run_studio
 
 EXAMPLES = """\
 examples:
@@ -131,6 +132,7 @@ def _add_show_options(p: argparse.ArgumentParser) -> None:
     )
     p.add_argument("--stage", metavar="WxD", help="stage size in metres (default 10x8)")
     p.add_argument("--explain", action="store_true", help="print why each decision was made, as a timeline")
+    p.add_argument("--edits", type=Path, metavar="FILE", help="plan around the pins of a gunbu.edits/1 file")
     p.add_argument(
         "--force",
         action="store_true",
@@ -199,6 +201,7 @@ def build_parser() -> argparse.ArgumentParser:
     from gunbu.batch import add_parser
 
     add_parser(sub, common, _dancers, _fps)
+    add_studio_parser(sub, common)
     return parser
 
 
@@ -376,6 +379,7 @@ def _generate(args: argparse.Namespace, progress: Progress) -> None:
         replace=args.replace,
         characters=characters,
         names=tuple(n.strip() for n in args.names.split(",")) if args.names else (),
+        edits=args.edits,
     )
     if args.command == "demo":
         out = generate_demo(args.song, args.out, opts, progress)
@@ -464,6 +468,7 @@ COMMANDS: dict[str, Callable[[argparse.Namespace, Progress], None]] = {
     "evaluate": _evaluate,
     "batch": _batch,
     "render": render_command,
+    "studio": run_studio,
 }
 
 

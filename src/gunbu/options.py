@@ -32,6 +32,7 @@ class ShowOptions:
     render_audio: bool = True  # benchmarks switch the synthesiser off
     characters: tuple[Path, ...] = ()  # VRM models the viewer dresses the dancers in (export.characters)
     names: tuple[str, ...] = ()  # dancers' names for the viewer's tags (show.json dancers[].name)
+    edits: Path | None = None  # a gunbu.edits/1 file: the user's pins (gunbu.edits)
 
 
 MAX_SEED = 2**32 - 1  # the planner's random streams take the seed modulo 2**32 (choreo/seeding.py)
@@ -69,6 +70,10 @@ def check_options(opts: ShowOptions) -> None:
     parse_style(opts.style)  # an unknown genre is one line, before any work
     if opts.library not in ("aist", "keyframed"):
         raise InputError(f"--library {opts.library}: not a built-in library (aist, keyframed) nor a folder")
+    if opts.edits is not None:
+        from gunbu.edits import read_edits  # light: json and the schema only
+
+        read_edits(opts.edits)
     if opts.library_dir is not None:
         from gunbu.motion import Library  # 0.5 s to import: only when a --library is given
 

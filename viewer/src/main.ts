@@ -18,6 +18,7 @@ import { positionsAt } from './formation';
 import { isSoftwareRenderer, parseQuality, rendererName } from './quality';
 import { benchOptions, hideForBreakdown, runBench, type BenchResult } from './bench';
 import { createRenderApi, placeTurntable, renderOptions, type RenderApi } from './render';
+import { startStudio, studioToken } from './editMode';
 
 declare global {
   interface Window {
@@ -156,9 +157,9 @@ async function init(): Promise<void> {
     return;
   }
   const clock = await openClock(show, audio, bench !== null);
-  const timeline = createTimeline($('timeline'), show, (t) => clock.seek(t));
+  let timeline = createTimeline($('timeline'), show, (t) => clock.seek(t));
   const countDisplay = createCountDisplay($('count'), show);
-  const formationMap = createFormationMap($('map') as HTMLCanvasElement, $('map-caption'), show);
+  let formationMap = createFormationMap($('map') as HTMLCanvasElement, $('map-caption'), show);
   const controls = createControls({
     clock,
     cameras,
@@ -189,6 +190,17 @@ async function init(): Promise<void> {
   };
 
   window.__gunbuViewer = { ready: true, time: () => tS, clock, show };
+  // Opened by `gunbu studio` (http on 127.0.0.1 with the run's token): the edit mode.
+  const token = studioToken(location);
+  if (token && !bench) {
+    const refresh = () => {
+      timeline = createTimeline($('timeline'), show, (t) => clock.seek(t));
+      formationMap = createFormationMap($('map') as HTMLCanvasElement, $('map-caption'), show);
+    };
+    startStudio({ show, time: () => clock.time(), seek: (t) => clock.seek(t), refresh }, token).catch((e: unknown) =>
+      fail(`The studio stopped: ${(e as Error).message ?? String(e)}`),
+    );
+  }
   $('loading').classList.add('hidden');
   if (bench) {
     clock.seek(chorusOrLast(show.music.sections)?.start_s ?? 0);

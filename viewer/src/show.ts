@@ -32,6 +32,8 @@ export interface Formation {
   positions: XZ[];
   /** Dancer ids stepping out of the group, which frames them. */
   featured?: number[];
+  /** The edits pin that placed this formation. */
+  pin?: string;
 }
 export interface Transition {
   start_count: number;
@@ -49,7 +51,9 @@ export interface Transition {
   departure_counts?: number[];
   arrival_counts?: number[];
 }
-export interface Move { dancer: number; move: string; start_count: number; end_count: number; role: string; reason: string }
+export interface Move { dancer: number; move: string; start_count: number; end_count: number; role: string; reason: string; pin?: string }
+/** What one of the user's pins (gunbu.edits/1) decided; only in a show planned with edits. */
+export interface Pin { pin: string; kind: string; start_count: number; end_count: number; dancers: number[]; what: string }
 export interface LightCue { t_s: number; color: string; intensity: number; pan_deg?: number; tilt_deg?: number; effect?: string }
 export interface Light { id: number; node: string; position: [number, number, number]; beam_angle_deg?: number; cues: LightCue[] }
 
@@ -70,6 +74,7 @@ export interface Show {
   lights: Light[];
   audio: { file: string; offset_s: number } | null;
   files?: Record<string, string>;
+  pins?: Pin[];
 }
 
 export interface EmbeddedShow {

@@ -8,6 +8,7 @@ from dataclasses import dataclass
 
 from gunbu.choreo.keymotions import MoveInfo
 from gunbu.choreo.rules import Rules
+from gunbu.edits import Edits
 from gunbu.music.model import MusicAnalysis
 from gunbu.stage import Stage
 
@@ -20,3 +21,4 @@ class PlanContext:
     moves: dict[str, MoveInfo]
     rules: Rules
     seed: int
+    edits: Edits | None = None  # the user's pins (gunbu.choreo.pins); None: plan freely

@@ -25,7 +25,8 @@ from gunbu.choreo.fill import fill_timeline
 from gunbu.choreo.formations import choose_formations
 from gunbu.choreo.hooks import hook_sources, repeat_hooks
 from gunbu.choreo.keymotions import move_table
-from gunbu.choreo.model import Plan
+from gunbu.choreo.model import Decision, Plan
+from gunbu.choreo.pins import check_names, corrected_music, place_pins
 from gunbu.choreo.placement import place_key_motions
 from gunbu.choreo.rules import Rules, default_rules
 from gunbu.choreo.sections import design_sections
@@ -33,6 +34,7 @@ from gunbu.choreo.stamina import keep_stamina
 from gunbu.choreo.style import choose_style, style_vocabulary
 from gunbu.choreo.texture import read_textures
 from gunbu.choreo.timeline import Timeline
+from gunbu.edits import Edits
 from gunbu.errors import InputError
 from gunbu.motion import Library
 from gunbu.music.model import MusicAnalysis
@@ -49,24 +51,32 @@ def plan(
     seed: int = 0,
     rules: Rules | None = None,
     style: str | tuple[str, ...] | None = "auto",
+    edits: Edits | None = None,
 ) -> Plan:
-    """The whole choreography of ``music`` for ``n_dancers`` (METHOD §3.1's five steps).
+    """The whole choreography of ``music`` for ``n_dancers`` (METHOD §3.1's five steps), around the
+    user's pins when ``edits`` are given (:mod:`gunbu.choreo.pins`).
 
     ``style``: the genres of a captured library to dance (``"pop,lock"``), or ``"auto"`` (from the
     song's tempo and intensity, :mod:`~gunbu.choreo.style`); a library without genres ignores it.
     """
     n = check_dancers(n_dancers)  # step 1
+    check_names(edits, n)
+    music, section_pins = corrected_music(music, edits)  # the user's sections, before anything reads them
     check_music(music)
     rules = rules or default_rules()
     genres, style_decision = choose_style(music, style, library, rules)
     library = style_vocabulary(library, genres, rules)
-    ctx = PlanContext(music, n, stage, move_table(library), rules, seed)
+    ctx = PlanContext(music, n, stage, move_table(library), rules, seed, edits)
     designs = design_sections(read_textures(music, rules), ctx)  # steps 2 and 3(a)
     fp = choose_formations(designs, ctx)  # steps 3(b) and 4
     tl = Timeline(n, music.n_counts)
-    decisions = list(fp.decisions) + ([style_decision] if style_decision else [])
-    decisions += place_key_motions(tl, designs, fp.spans, fp.transitions, ctx)
     graph = library.move_graph()
+    decisions = list(fp.decisions) + ([style_decision] if style_decision else [])
+    pinned, move_pins = place_pins(tl, designs, fp.transitions, graph, ctx)  # no-op without edits
+    decisions += pinned + [
+        Decision(p.start_count, p.end_count, "pin", f"{p.ref}: {p.what}") for p in section_pins
+    ]
+    decisions += place_key_motions(tl, designs, fp.spans, fp.transitions, ctx)
     returns = hook_sources(designs, rules)
     fill_timeline(tl, designs, graph, ctx, skip=set(returns))  # step 5
     decisions += repeat_hooks(tl, designs, returns, graph, ctx)
@@ -84,6 +94,8 @@ def plan(
         transitions=transitions,
         decisions=decisions,
         style=genres,
+        pins=[*section_pins, *fp.pins, *move_pins],
+        names=dict(edits.names) if edits is not None else {},
     )
 
 

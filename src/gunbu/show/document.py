@@ -129,10 +129,12 @@ def build_document(
                 "color": dancer_color(k),
                 "node": f"dancer_{k + 1:02d}",
                 "bvh": f"dancers/{k + 1:02d}.bvh",
+                **({"name": plan.names[k]} if k in plan.names else {}),
             }
             for k in range(plan.n_dancers)
         ],
         **_plan_entries(plan),
+        **pin_entries(plan),
         "lights": [_light_entry(t) for t in lights],
         "audio": ({"file": files["audio"], "offset_s": float(audio_offset_s)} if "audio" in files else None),
         "files": dict(sorted(files.items())),
@@ -140,7 +142,8 @@ def build_document(
 
 
 def _plan_entries(plan: Plan) -> dict[str, list[dict[str, Any]]]:
-    """The formations, transitions and moves of the document."""
+    """The formations, transitions and moves of the document (``pin``: the pin that decided it)."""
+    pinned_formations, pinned_moves = _pin_refs(plan)
     return {
         "formations": [
             {
@@ -150,6 +153,7 @@ def _plan_entries(plan: Plan) -> dict[str, list[dict[str, Any]]]:
                 "name": f.formation.pattern,
                 "positions": [[float(x), float(z)] for x, z in f.formation.positions],
                 "featured": [int(k) + 1 for k in f.featured],
+                **({"pin": pinned_formations[f.start_count]} if f.start_count in pinned_formations else {}),
             }
             for f in plan.formations
         ],
@@ -178,10 +182,68 @@ def _plan_entries(plan: Plan) -> dict[str, list[dict[str, Any]]]:
                 "end_count": int(s.end_count),
                 "role": s.role,
                 "reason": s.reason,
+                **(
+                    {"pin": pinned_moves[(s.dancer, s.start_count)]}
+                    if (s.dancer, s.start_count) in pinned_moves
+                    else {}
+                ),
             }
             for s in sorted(plan.slots, key=lambda s: (s.dancer, s.start_count))
         ],
     }
+
+
+def replanned_document(doc: dict[str, Any], plan: Plan) -> dict[str, Any]:
+    """``doc`` (a show of the same song and group) with the plan's music, formations, transitions,
+    moves, pins and names put in; the baked parts (frames, lights, files) stay as they were. What the
+    studio sends after a re-plan, before the show is baked again on save."""
+    out = {k: v for k, v in doc.items() if k != "pins"}
+    out["music"] = plan.music.to_dict()
+    out["dancers"] = [
+        {
+            **{k: v for k, v in d.items() if k != "name"},
+            **({"name": plan.names[i]} if i in plan.names else {}),
+        }
+        for i, d in enumerate(doc["dancers"])
+    ]
+    out.update(_plan_entries(plan))
+    out.update(pin_entries(plan))
+    out = rounded(out)
+    validate_document(out)
+    return out
+
+
+def pin_entries(plan: Plan) -> dict[str, list[dict[str, Any]]]:
+    """The user's pins and what each decided (only in a show planned with edits)."""
+    if not plan.pins:
+        return {}
+    by_ref: dict[str, dict[str, Any]] = {}
+    for p in plan.pins:
+        e = by_ref.setdefault(
+            p.ref,
+            {
+                "pin": p.ref,
+                "kind": p.kind,
+                "start_count": p.start_count,
+                "end_count": p.end_count,
+                "dancers": [],
+                "what": [],
+            },
+        )
+        e["start_count"] = min(e["start_count"], p.start_count)
+        e["end_count"] = max(e["end_count"], p.end_count)
+        e["dancers"] = sorted(set(e["dancers"]) | {k + 1 for k in p.dancers})
+        e["what"].append(p.what)
+    return {"pins": [{**e, "what": "; ".join(e["what"])} for e in by_ref.values()]}
+
+
+def _pin_refs(plan: Plan) -> tuple[dict[int, str], dict[tuple[int, int], str]]:
+    formations: dict[int, str] = {}
+    moves: dict[tuple[int, int], str] = {}
+    for p in plan.pins:
+        formations.update({c: p.ref for c in p.formations})
+        moves.update({m: p.ref for m in p.moves})
+    return formations, moves
 
 
 def _light_entry(t: LightTrack) -> dict[str, Any]:
