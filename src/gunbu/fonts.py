@@ -42,6 +42,9 @@ def cjk_family() -> str | None:
         if path and Path(path).is_file():
             try:
                 font_manager.fontManager.addfont(path)
+                bold = path.replace("Regular", "Bold")  # the sheets' titles are bold
+                if bold != path and Path(bold).is_file():
+                    font_manager.fontManager.addfont(bold)
             except (OSError, RuntimeError, ValueError):
                 continue
             if family in {f.name for f in font_manager.fontManager.ttflist}:
@@ -51,8 +54,13 @@ def cjk_family() -> str | None:
 
 def use_sheet_fonts() -> str | None:
     """Put the CJK family after the sheets' Latin font; returns it (None: there is none)."""
+    import logging
+
     import matplotlib
 
+    # "findfont: Failed to find font weight bold …" is logged per glyph run when a family has no bold
+    # face: matplotlib then uses the regular one, which is what the sheets want; not a user's concern.
+    logging.getLogger("matplotlib.font_manager").setLevel(logging.ERROR)
     family = cjk_family()
     if family is not None:
         # Fallback goes through the families named in font.family (a generic name stands for one).
