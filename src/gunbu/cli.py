@@ -307,12 +307,10 @@ def _analyze(args: argparse.Namespace, progress: Progress) -> None:
 
 def _generate(args: argparse.Namespace, progress: Progress) -> None:
     """``gunbu generate SONG …`` and ``gunbu demo …``."""
-    from gunbu.export.characters import parse_characters, read_character
+    from gunbu.export.characters import parse_characters
     from gunbu.pipeline import ShowOptions, generate, generate_demo
 
     characters = parse_characters(args.character, args.characters)
-    for path in characters:  # a wrong file fails now, not after the show is built
-        read_character(path)
     render = render_options(args, characters) if args.video else None
     opts = ShowOptions(
         dancers=args.dancers,

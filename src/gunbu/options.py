@@ -53,6 +53,11 @@ def check_options(opts: ShowOptions) -> None:
             ) from None
     if opts.midi is not None:
         check_song_path(opts.midi)
+    if opts.characters:
+        from gunbu.export.characters import read_character
+
+        for path in opts.characters:  # a wrong model fails now, not after the show is built
+            read_character(path)
     if len(opts.names) > opts.dancers or any(not n or len(n) > 24 for n in opts.names):
         raise InputError(
             f"--names: give at most {opts.dancers} names of 1 to 24 characters, separated by commas"
