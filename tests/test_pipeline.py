@@ -27,8 +27,8 @@ def paper1_show(paper1: Path, tmp_path_factory: pytest.TempPathFactory) -> Path:
 def test_output_folder_has_every_file_of_the_contract(paper1_show: Path) -> None:
     for name in ("show.json", "scene.glb", "show.html", "formations.pdf", "formations.png"):
         assert (paper1_show / name).is_file(), name
-    bvhs = sorted(p.name for p in (paper1_show / "dancers").iterdir())
-    assert bvhs == [f"{k:02d}.bvh" for k in range(1, 6)]
+    files = sorted(p.name for p in (paper1_show / "dancers").iterdir())
+    assert files == sorted([f"{k:02d}.bvh" for k in range(1, 6)] + [f"{k:02d}.vrma" for k in range(1, 6)])
 
 
 def test_show_json_is_valid_and_describes_the_dancers(paper1_show: Path) -> None:
