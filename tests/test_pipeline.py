@@ -29,7 +29,10 @@ def test_output_folder_has_every_file_of_the_contract(paper1_show: Path) -> None
         assert (paper1_show / name).is_file(), name
     dancers = sorted(p.name for p in (paper1_show / "dancers").iterdir())
     assert dancers == sorted(
-        [f"{k:02d}.bvh" for k in range(1, 6)] + [f"{k:02d}.vmd" for k in range(1, 6)] + ["README.txt"]
+        [f"{k:02d}.bvh" for k in range(1, 6)]
+        + [f"{k:02d}.vmd" for k in range(1, 6)]
+        + [f"{k:02d}.vrma" for k in range(1, 6)]
+        + ["README.txt"]
     )
     for name in ("camera.vmd", "lights.csv", "lights.qxw"):
         assert (paper1_show / name).is_file(), name
