@@ -11,7 +11,7 @@ from starlette.testclient import TestClient
 
 from gunbu.demo import write_demo_song
 from gunbu.pipeline import ShowOptions, generate
-from gunbu.show.document import read_show_json
+from gunbu.show.document import read_show_json, validate_document
 from gunbu.studio.app import create_app
 from gunbu.studio.session import open_session
 
@@ -106,6 +106,7 @@ def test_replan_moves_a_dancer_and_save_writes_edits_and_show(
     r = client.post("/api/replan", json=edits)
     assert r.status_code == 200, r.text
     new = r.json()
+    validate_document(new)
     held = next(g for g in new["formations"] if g["start_count"] == f["start_count"])
     assert held["positions"][0] == pytest.approx([x + 0.25, z])
     assert held["pin"] == "formations[0]" and new["dancers"][1]["name"] == "Mio"

@@ -202,9 +202,9 @@ def replanned_document(doc: dict[str, Any], plan: Plan) -> dict[str, Any]:
     ]
     out.update(_plan_entries(plan))
     out.update(pin_entries(plan))
-    out = rounded(out)
-    validate_document(out)
-    return out
+    # Not validated here (a tenth of a second of every re-plan): the same entries are validated when
+    # the show is saved (write_show_json), and tests/studio check re-planned documents.
+    return rounded(out)
 
 
 def pin_entries(plan: Plan) -> dict[str, list[dict[str, Any]]]:
