@@ -85,7 +85,17 @@ export async function startStudio(host: StudioHost, token: string): Promise<void
   for (const m of library.moves) moveList.append(el('option', { value: m.name }, `${m.counts} counts · ${m.category}`));
   const setMove = el('button', { id: 'studio-set-move' }, 'swap move');
   const current = el('div', { id: 'studio-current' });
-  moveRow.append(who, moveInput, moveList, setMove);
+  const movePreview = el('div', { id: 'studio-move-preview' });
+  moveInput.addEventListener('input', () => {
+    // A small preview of the chosen move: how long, what kind, how energetic, how many match.
+    const q = moveInput.value.trim().toLowerCase();
+    const m = library.moves.find((x) => x.name === moveInput.value.trim());
+    const matches = q ? library.moves.filter((x) => x.name.includes(q)).length : library.moves.length;
+    movePreview.textContent = m
+      ? `${m.name}: ${m.counts} counts · ${m.category} · energy ${m.energy.toFixed(2)}`
+      : `${matches} moves match`;
+  });
+  moveRow.append(who, moveInput, moveList, setMove, movePreview);
   const spanRow = el('div', { class: 'studio-row' });
   const eights = el('input', { id: 'studio-eights', type: 'number', min: '1', max: '16', value: '2', title: 'eights' });
   const feature = el('button', { id: 'studio-feature' }, 'feature dancer');
