@@ -1,15 +1,16 @@
-// The studio's edit mode (served by `gunbu studio` on 127.0.0.1 with a per-run token): a panel that
-// builds the gunbu.edits/1 document — dragged dancers, shapes, formation changes moved by eights,
-// moves swapped, featured and unison spans, sections, names — sends it to be planned again, and
-// puts the new plan into the page in place (the music keeps playing where it was). Save writes the
-// edits file and the show folder. All text from the song or the user goes in with textContent.
+// The studio's edit mode (served by `gunbu studio` on 127.0.0.1 with a per-run token): the panel
+// (editPanel.ts) builds the gunbu.edits/1 document — dragged dancers, shapes, formation changes moved
+// by eights, moves swapped, featured and unison spans, sections, names — sends it to be planned
+// again, and puts the new plan into the page in place (the music keeps playing where it was). Save
+// writes the edits file and the show folder; 3D preview bakes the new plan without saving.
 import type { Show } from './show';
 import { formationAt } from './formation';
 import { countAt } from './music';
 import { createEditMap, type EditMap } from './editMap';
+import { buildPanel, el, type Panel, type StudioLibrary } from './editPanel';
 import {
-  EditHistory, SECTION_LABELS, addFeatured, addUnison, describePins, eightStart, emptyEdits, moveChange, pinMove,
-  pinPosition, pinSection, pinShape, removePin, setName, type EditsDoc,
+  EditHistory, addFeatured, addUnison, describePins, eightStart, emptyEdits, moveChange, pinMove, pinPosition,
+  pinSection, pinShape, removePin, setName, type EditsDoc,
 } from './editState';
 
 export interface StudioHost {
@@ -18,11 +19,6 @@ export interface StudioHost {
   seek(tS: number): void;
   /** Redraw what reads the show (timeline, formation map) after it changed in place. */
   refresh(): void;
-}
-
-interface Library {
-  moves: { name: string; counts: number; category: string; energy: number }[];
-  shapes: { name: string; shape: string; positions: [number, number][] }[];
 }
 
 declare global {
@@ -37,15 +33,10 @@ export function studioToken(loc: Location): string | null {
   return new URLSearchParams(loc.search).get('token');
 }
 
-function el<K extends keyof HTMLElementTagNameMap>(tag: K, attrs: Record<string, string> = {}, text = ''): HTMLElementTagNameMap[K] {
-  const e = document.createElement(tag);
-  for (const [k, v] of Object.entries(attrs)) e.setAttribute(k, v);
-  if (text) e.textContent = text;
-  return e;
-}
+type Api = (path: string, body?: unknown) => Promise<unknown>;
 
-export async function startStudio(host: StudioHost, token: string): Promise<void> {
-  const api = async (path: string, body?: unknown): Promise<unknown> => {
+function client(token: string): Api {
+  return async (path, body) => {
     const r = await fetch(path, {
       method: body === undefined ? 'GET' : 'POST',
       headers: { 'X-Gunbu-Token': token, 'Content-Type': 'application/json' },
@@ -55,206 +46,193 @@ export async function startStudio(host: StudioHost, token: string): Promise<void
     if (!r.ok) throw new Error(doc.error ?? `the studio answered ${r.status}`);
     return doc;
   };
-  const show = host.show;
-  const history = new EditHistory(((await api('/api/edits')) as EditsDoc) ?? emptyEdits());
-  const library = (await api('/api/library')) as Library;
+}
 
-  const panel = el('aside', { id: 'studio', 'aria-label': 'studio: edit the show' });
-  // Typing a name or a move must not play, seek or switch cameras (the viewer's shortcuts).
-  panel.addEventListener('keydown', (e) => e.stopPropagation());
-  const status = el('div', { id: 'studio-status' });
-  const tools = el('div', { class: 'studio-row' });
-  const undo = el('button', { id: 'studio-undo', title: 'undo (ctrl+z)' }, '↶ undo');
-  const redo = el('button', { id: 'studio-redo', title: 'redo (ctrl+shift+z)' }, '↷ redo');
-  const replan = el('button', { id: 'studio-replan' }, 're-plan');
-  const save = el('button', { id: 'studio-save' }, 'save');
-  const preview = el('button', { id: 'studio-preview', title: 'bake the new plan and show it in 3D (not saved)' }, '3D preview');
-  tools.append(undo, redo, replan, preview, save);
-  const canvas = el('canvas', { id: 'studio-map', width: '320', height: '260' });
-  const readout = el('div', { id: 'studio-readout' });
-  const shapes = el('div', { id: 'studio-shapes', class: 'studio-row' });
-  const change = el('div', { class: 'studio-row' });
-  const earlier = el('button', { id: 'studio-earlier' }, '◀ change 1 eight earlier');
-  const later = el('button', { id: 'studio-later' }, 'later ▶');
-  change.append(earlier, later);
-  const moveRow = el('div', { class: 'studio-row' });
-  const who = el('select', { id: 'studio-dancer', title: 'dancer' });
-  show.dancers.forEach((d, i) => who.append(el('option', { value: String(i + 1) }, `${d.id} ${d.name ?? ''}`.trim())));
-  const moveInput = el('input', { id: 'studio-move', list: 'studio-moves', placeholder: 'move for this eight…' });
-  const moveList = el('datalist', { id: 'studio-moves' });
-  for (const m of library.moves) moveList.append(el('option', { value: m.name }, `${m.counts} counts · ${m.category}`));
-  const setMove = el('button', { id: 'studio-set-move' }, 'swap move');
-  const current = el('div', { id: 'studio-current' });
-  const movePreview = el('div', { id: 'studio-move-preview' });
-  moveInput.addEventListener('input', () => {
-    // A small preview of the chosen move: how long, what kind, how energetic, how many match.
-    const q = moveInput.value.trim().toLowerCase();
-    const m = library.moves.find((x) => x.name === moveInput.value.trim());
-    const matches = q ? library.moves.filter((x) => x.name.includes(q)).length : library.moves.length;
-    movePreview.textContent = m
-      ? `${m.name}: ${m.counts} counts · ${m.category} · energy ${m.energy.toFixed(2)}`
-      : `${matches} moves match`;
-  });
-  moveRow.append(who, moveInput, moveList, setMove, movePreview);
-  const spanRow = el('div', { class: 'studio-row' });
-  const eights = el('input', { id: 'studio-eights', type: 'number', min: '1', max: '16', value: '2', title: 'eights' });
-  const feature = el('button', { id: 'studio-feature' }, 'feature dancer');
-  const unison = el('button', { id: 'studio-unison' }, 'unison');
-  spanRow.append(el('span', {}, 'from this eight, for'), eights, el('span', {}, 'eights:'), feature, unison);
-  const sectionRow = el('div', { class: 'studio-row' });
-  const label = el('select', { id: 'studio-label' });
-  for (const l of SECTION_LABELS) label.append(el('option', { value: l }, l));
-  const relabel = el('button', { id: 'studio-relabel' }, 'label section');
-  const boundary = el('button', { id: 'studio-boundary' }, 'boundary here');
-  const unbound = el('button', { id: 'studio-unbound' }, 'join with previous');
-  sectionRow.append(label, relabel, boundary, unbound);
-  const names = el('div', { id: 'studio-names', class: 'studio-row' });
-  show.dancers.forEach((d, i) => {
-    const input = el('input', { 'data-dancer': String(i + 1), placeholder: `name ${d.id}`, maxlength: '40', size: '6' });
-    input.value = d.name ?? '';
-    input.addEventListener('change', () => {
-      who.options[i].textContent = `${d.id} ${input.value.trim()}`.trim();
-      edit((doc) => setName(doc, i + 1, input.value));
-    });
-    names.append(input);
-  });
-  const pins = el('ul', { id: 'studio-pins' });
-  panel.append(el('h2', {}, 'Studio'), tools, status, canvas, readout, shapes, change, current, moveRow, spanRow, sectionRow,
-    el('h3', {}, 'Names'), names, el('h3', {}, 'Pins'), pins);
-  document.getElementById('app')!.append(panel);
-  document.body.classList.add('studio');
+class Studio {
+  busy = false;
+  replans = 0;
+  readonly map: EditMap;
+  shownEight = -1;
 
-  let busy = false;
-  let replans = 0;
-  const say = (text: string, error = false) => {
-    status.textContent = text;
-    status.classList.toggle('error', error);
-  };
-  const nowCount = () => countAt(show.music.counts_s, host.time());
-
-  const map = createEditMap(canvas, readout, show, (start, shape, dancer, x, z) =>
-    edit((doc) => pinPosition(doc, start, shape, dancer, x, z)));
-
-  for (const s of library.shapes) {
-    const b = el('button', { class: 'studio-shape', 'data-shape': s.name, title: `${s.name} (${s.shape})` });
-    const thumb = el('canvas', { width: '44', height: '34' });
-    const g = thumb.getContext('2d');
-    if (g) {
-      g.fillStyle = '#ddd';
-      const k = Math.min(40 / show.stage.width_m, 30 / show.stage.depth_m);
-      for (const [x, z] of s.positions) g.fillRect(22 + x * k - 1.5, 17 + z * k - 1.5, 3, 3);
-    }
-    b.append(thumb, el('span', {}, s.name));
-    b.addEventListener('click', () => {
-      const f = formationAt(show, nowCount());
-      if (f) edit((doc) => pinShape(doc, f.start_count, s.name));
-    });
-    shapes.append(b);
+  constructor(
+    private host: StudioHost,
+    private api: Api,
+    private history: EditHistory,
+    private p: Panel,
+  ) {
+    this.map = createEditMap(p.canvas, p.readout, host.show, (start, shape, dancer, x, z) =>
+      this.edit((doc) => pinPosition(doc, start, shape, dancer, x, z)));
   }
 
-  const drawPins = () => {
-    pins.replaceChildren();
-    for (const p of describePins(history.current)) {
-      const li = el('li', {}, p.text);
+  get show(): Show {
+    return this.host.show;
+  }
+
+  nowCount(): number {
+    return countAt(this.show.music.counts_s, this.host.time());
+  }
+
+  say(text: string, error = false): void {
+    this.p.status.textContent = text;
+    this.p.status.classList.toggle('error', error);
+  }
+
+  drawPins(): void {
+    this.p.pins.replaceChildren();
+    for (const pin of describePins(this.history.current)) {
+      const li = el('li', {}, pin.text);
       const x = el('button', { title: 'remove this pin' }, '×');
-      x.addEventListener('click', () => edit((doc) => removePin(doc, p.list, p.index)));
+      x.addEventListener('click', () => this.edit((doc) => removePin(doc, pin.list, pin.index)));
       li.append(x);
-      pins.append(li);
+      this.p.pins.append(li);
     }
-    undo.disabled = !history.canUndo;
-    redo.disabled = !history.canRedo;
-  };
+    this.p.undo.disabled = !this.history.canUndo;
+    this.p.redo.disabled = !this.history.canRedo;
+  }
 
   /** Send the edits; the plan that comes back replaces the page's in place. */
-  const plan = async (path: '/api/replan' | '/api/save', doc: EditsDoc) => {
-    busy = true;
-    say(path === '/api/save' ? 'saving…' : 'planning…');
+  async plan(path: '/api/replan' | '/api/save', doc: EditsDoc): Promise<void> {
+    this.busy = true;
+    this.say(path === '/api/save' ? 'saving…' : 'planning…');
     const t0 = performance.now();
     try {
-      const next = (await api(path, doc)) as Show;
-      Object.assign(show, next);
-      replans++;
-      host.refresh();
-      map.update(nowCount(), true);
-      say(path === '/api/save'
+      Object.assign(this.show, (await this.api(path, doc)) as Show);
+      this.replans++;
+      this.host.refresh();
+      this.map.update(this.nowCount(), true);
+      this.shownEight = -1;
+      this.say(path === '/api/save'
         ? 'saved the edits file and the show folder (reload the page to see the new 3D dance)'
         : `planned again in ${Math.round(performance.now() - t0)} ms`);
     } catch (e) {
-      say((e as Error).message, true);
+      this.say((e as Error).message, true);
     } finally {
-      busy = false;
+      this.busy = false;
     }
-  };
-  const edit = (change: (d: EditsDoc) => EditsDoc) => {
-    const doc = history.apply(change);
-    drawPins();
-    void plan('/api/replan', doc);
-  };
+  }
 
-  undo.addEventListener('click', () => { void plan('/api/replan', history.undo()); drawPins(); });
-  redo.addEventListener('click', () => { void plan('/api/replan', history.redo()); drawPins(); });
-  replan.addEventListener('click', () => void plan('/api/replan', history.current));
-  preview.addEventListener('click', async () => {
-    busy = true;
-    say('baking the 3D preview…');
+  edit(change: (d: EditsDoc) => EditsDoc): void {
+    const doc = this.history.apply(change);
+    this.drawPins();
+    void this.plan('/api/replan', doc);
+  }
+
+  async preview(): Promise<void> {
+    this.busy = true;
+    this.say('baking the 3D preview…');
     try {
-      await api('/api/preview', {});
+      await this.api('/api/preview', {});
       const at = new URLSearchParams(location.search);
-      at.set('t', host.time().toFixed(2));
+      at.set('t', this.host.time().toFixed(2));
       location.replace(`${location.pathname}?${at.toString()}`);
     } catch (e) {
-      say((e as Error).message, true);
-      busy = false;
+      this.say((e as Error).message, true);
+      this.busy = false;
     }
-  });
-  save.addEventListener('click', () => void plan('/api/save', history.current));
-  const shiftChange = (delta: number) => {
-    const f = formationAt(show, nowCount());
-    if (f && f.start_count > 0) edit((doc) => moveChange(doc, f.start_count, f.name, delta));
-  };
-  earlier.addEventListener('click', () => shiftChange(-8));
-  later.addEventListener('click', () => shiftChange(8));
-  setMove.addEventListener('click', () => {
-    const name = moveInput.value.trim();
-    if (!library.moves.some((m) => m.name === name)) return say(`no move ${JSON.stringify(name)} in the library`, true);
-    const start = eightStart(show, nowCount());
-    edit((doc) => pinMove(doc, Number(who.value), start, name));
-  });
-  const span = () => {
-    const start = eightStart(show, nowCount());
-    const end = Math.min(start + 8 * Math.max(1, Number(eights.value) || 1), show.music.counts_s.length);
-    return [start, end] as const;
-  };
-  feature.addEventListener('click', () => { const [a, b] = span(); edit((doc) => addFeatured(doc, a, b, [Number(who.value)])); });
-  unison.addEventListener('click', () => { const [a, b] = span(); edit((doc) => addUnison(doc, a, b)); });
-  const sectionStart = () => show.music.sections.find((s) => s.start_count <= nowCount() && nowCount() < s.end_count)?.start_count ?? 0;
-  relabel.addEventListener('click', () => { const s = sectionStart(); edit((doc) => pinSection(doc, s, { label: label.value })); });
-  boundary.addEventListener('click', () => { const c = eightStart(show, nowCount()); edit((doc) => pinSection(doc, c, { boundary: true })); });
-  unbound.addEventListener('click', () => { const s = sectionStart(); if (s > 0) edit((doc) => pinSection(doc, s, { boundary: false })); });
+  }
+
+  /** The eights from the current one for the span the panel asks for. */
+  span(): [number, number] {
+    const start = eightStart(this.show, this.nowCount());
+    const end = Math.min(start + 8 * Math.max(1, Number(this.p.eights.value) || 1), this.show.music.counts_s.length);
+    return [start, end];
+  }
+
+  sectionStart(): number {
+    const c = this.nowCount();
+    return this.show.music.sections.find((s) => s.start_count <= c && c < s.end_count)?.start_count ?? 0;
+  }
+
+  /** What dancer `who` dances now, once per eight (and after a re-plan). */
+  tick(): void {
+    const c = this.nowCount();
+    this.map.update(c);
+    const eight = eightStart(this.show, c);
+    if (eight !== this.shownEight) {
+      this.shownEight = eight;
+      const k = Number(this.p.who.value);
+      const m = this.show.moves?.find((x) => x.dancer === k && x.start_count <= c && c < x.end_count);
+      this.p.current.textContent = m ? `dancer ${k} at count ${Math.floor(c)}: ${m.move} (${m.role})${m.pin ? `, pinned by ${m.pin}` : ''}` : '';
+    }
+    requestAnimationFrame(() => this.tick());
+  }
+}
+
+function wirePlanning(s: Studio, p: Panel, history: EditHistory): void {
+  p.undo.addEventListener('click', () => { void s.plan('/api/replan', history.undo()); s.drawPins(); });
+  p.redo.addEventListener('click', () => { void s.plan('/api/replan', history.redo()); s.drawPins(); });
+  p.replan.addEventListener('click', () => void s.plan('/api/replan', history.current));
+  p.save.addEventListener('click', () => void s.plan('/api/save', history.current));
+  p.preview.addEventListener('click', () => void s.preview());
   window.addEventListener('keydown', (e) => {
     if (!(e.ctrlKey || e.metaKey) || e.key.toLowerCase() !== 'z') return;
     e.preventDefault();
-    (e.shiftKey ? redo : undo).click();
+    (e.shiftKey ? p.redo : p.undo).click();
   });
+}
 
-  let shownEight = -1;
-  const tick = () => {
-    const c = nowCount();
-    map.update(c);
-    const eight = eightStart(show, c);
-    if (eight !== shownEight) {
-      shownEight = eight;
-      const k = Number(who.value);
-      const m = show.moves?.find((x) => x.dancer === k && x.start_count <= c && c < x.end_count);
-      current.textContent = m ? `dancer ${k} at count ${Math.floor(c)}: ${m.move} (${m.role})${m.pin ? `, pinned by ${m.pin}` : ''}` : '';
-    }
-    requestAnimationFrame(tick);
+function wireFormations(s: Studio, p: Panel): void {
+  for (const { name, button } of p.shapeButtons) {
+    button.addEventListener('click', () => {
+      const f = formationAt(s.show, s.nowCount());
+      if (f) s.edit((doc) => pinShape(doc, f.start_count, name));
+    });
+  }
+  const shiftChange = (delta: number) => {
+    const f = formationAt(s.show, s.nowCount());
+    if (f && f.start_count > 0) s.edit((doc) => moveChange(doc, f.start_count, f.name, delta));
   };
-  who.addEventListener('change', () => { shownEight = -1; });
+  p.earlier.addEventListener('click', () => shiftChange(-8));
+  p.later.addEventListener('click', () => shiftChange(8));
+}
+
+function wireMoves(s: Studio, p: Panel, library: StudioLibrary): void {
+  p.moveInput.addEventListener('input', () => {
+    // A small preview of the chosen move: how long, what kind, how energetic, how many match.
+    const q = p.moveInput.value.trim().toLowerCase();
+    const m = library.moves.find((x) => x.name === p.moveInput.value.trim());
+    const matches = q ? library.moves.filter((x) => x.name.includes(q)).length : library.moves.length;
+    p.movePreview.textContent = m ? `${m.name}: ${m.counts} counts · ${m.category} · energy ${m.energy.toFixed(2)}` : `${matches} moves match`;
+  });
+  p.setMove.addEventListener('click', () => {
+    const name = p.moveInput.value.trim();
+    if (!library.moves.some((m) => m.name === name)) return s.say(`no move ${JSON.stringify(name)} in the library`, true);
+    const start = eightStart(s.show, s.nowCount());
+    s.edit((doc) => pinMove(doc, Number(p.who.value), start, name));
+  });
+  p.who.addEventListener('change', () => { s.shownEight = -1; });
+  p.feature.addEventListener('click', () => { const [a, b] = s.span(); s.edit((doc) => addFeatured(doc, a, b, [Number(p.who.value)])); });
+  p.unison.addEventListener('click', () => { const [a, b] = s.span(); s.edit((doc) => addUnison(doc, a, b)); });
+}
+
+function wireSections(s: Studio, p: Panel): void {
+  p.relabel.addEventListener('click', () => { const c = s.sectionStart(); s.edit((doc) => pinSection(doc, c, { label: p.label.value })); });
+  p.boundary.addEventListener('click', () => { const c = eightStart(s.show, s.nowCount()); s.edit((doc) => pinSection(doc, c, { boundary: true })); });
+  p.unbound.addEventListener('click', () => { const c = s.sectionStart(); if (c > 0) s.edit((doc) => pinSection(doc, c, { boundary: false })); });
+  p.names.forEach((input, i) => {
+    input.addEventListener('change', () => {
+      p.who.options[i].textContent = `${s.show.dancers[i].id} ${input.value.trim()}`.trim();
+      s.edit((doc) => setName(doc, i + 1, input.value));
+    });
+  });
+}
+
+export async function startStudio(host: StudioHost, token: string): Promise<void> {
+  const api = client(token);
+  const history = new EditHistory(((await api('/api/edits')) as EditsDoc) ?? emptyEdits());
+  const library = (await api('/api/library')) as StudioLibrary;
+  const p = buildPanel(host.show, library);
+  document.getElementById('app')!.append(p.root);
+  document.body.classList.add('studio');
+  const s = new Studio(host, api, history, p);
+  wirePlanning(s, p, history);
+  wireFormations(s, p);
+  wireMoves(s, p, library);
+  wireSections(s, p);
   const resume = Number(new URLSearchParams(location.search).get('t'));
   if (resume > 0) host.seek(resume); // back from a 3D preview: the music where it was
-  drawPins();
-  say('edit mode: drag dancers, pick shapes, swap moves; every edit is planned again');
-  window.__gunbuStudio = { ready: true, edits: () => history.current, busy: () => busy, get replans() { return replans; }, map };
-  tick();
+  s.drawPins();
+  s.say('edit mode: drag dancers, pick shapes, swap moves; every edit is planned again');
+  window.__gunbuStudio = { ready: true, edits: () => history.current, busy: () => s.busy, get replans() { return s.replans; }, map: s.map };
+  s.tick();
 }

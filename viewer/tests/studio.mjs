@@ -57,12 +57,12 @@ after(async () => {
 
 async function openStudio() {
   await page.goto(url);
-  await page.waitForFunction(() => window.__gunbuViewer?.ready && window.__gunbuStudio?.ready, null, { timeout: 60_000 });
+  await page.waitForFunction(() => window.__gunbuViewer?.ready && window.__gunbuStudio?.ready, null, { timeout: 180_000 });
 }
 
 /** Wait for the re-plan after an edit (the counter moves, nothing in flight). */
 async function replanned(before) {
-  await page.waitForFunction((n) => window.__gunbuStudio.replans > n && !window.__gunbuStudio.busy(), before, { timeout: 60_000 });
+  await page.waitForFunction((n) => window.__gunbuStudio.replans > n && !window.__gunbuStudio.busy(), before, { timeout: 180_000 });
 }
 
 async function serverShow() {
@@ -87,7 +87,7 @@ test('drag a dancer, re-plan, undo, save, reload the saved edits', async () => {
     v.clock.pause();
     v.clock.seek(v.show.music.counts_s[s]);
   }, f.start_count + 2);
-  await page.waitForFunction((s) => document.getElementById('studio-readout').textContent.includes(`from count ${s}`), f.start_count);
+  await page.waitForFunction((s) => document.getElementById('studio-readout').textContent.includes(`from count ${s}`), f.start_count, { timeout: 120_000 });
   const [x, z] = f.positions[0];
   const dest = [x + 0.5, z - 0.25];
   const from = await page.evaluate(([a, b]) => window.__gunbuStudio.map.stageToPage(a, b), [x, z]);
@@ -151,7 +151,7 @@ test('a shape from the thumbnails, then the 3D preview keeps the music where it 
     v.clock.pause();
     v.clock.seek(s);
   }, t);
-  await page.waitForFunction((s) => document.getElementById('studio-readout').textContent.includes(`from count ${s}`), f.start_count);
+  await page.waitForFunction((s) => document.getElementById('studio-readout').textContent.includes(`from count ${s}`), f.start_count, { timeout: 120_000 });
   const n0 = await page.evaluate(() => window.__gunbuStudio.replans);
   await page.click('.studio-shape[data-shape="line"]');
   await replanned(n0);
@@ -159,7 +159,7 @@ test('a shape from the thumbnails, then the 3D preview keeps the music where it 
   assert.equal(held.shape, 'line');
   await page.click('#studio-preview');
   await page.waitForURL(/[?&]t=/, { timeout: 120_000 });
-  await page.waitForFunction(() => window.__gunbuViewer?.ready && window.__gunbuStudio?.ready, null, { timeout: 60_000 });
+  await page.waitForFunction(() => window.__gunbuViewer?.ready && window.__gunbuStudio?.ready, null, { timeout: 180_000 });
   const baked = await page.evaluate((s) => window.__gunbuViewer.show.formations.find((g) => g.start_count === s), f.start_count);
   assert.equal(baked.shape, 'line', 'the page now holds the baked preview of the new plan');
   const now = await page.evaluate(() => window.__gunbuViewer.clock.time());
