@@ -19,6 +19,7 @@ export function createEditMap(
   readout: HTMLElement,
   show: Show,
   onDrop: (start: number, shape: string | undefined, dancer: number, x: number, z: number) => void,
+  onPick: (dancer: number) => void = () => {},
 ): EditMap {
   const g = canvas.getContext('2d')!;
   const cssW = canvas.clientWidth || 320;
@@ -121,6 +122,7 @@ export function createEditMap(
     const hit = clearance(pos, -1, [x, z]);
     if (hit.other < 0 || hit.distance > Math.max(0.45, 10 / geometry().scale)) return;
     drag = { dancer: hit.other, p: pos[hit.other], start: f.start_count, shape: f.name };
+    onPick(hit.other + 1);
     canvas.setPointerCapture(e.pointerId);
     draw();
   });
@@ -137,6 +139,9 @@ export function createEditMap(
     if (!drag) return;
     const done = drag;
     drag = null;
+    const [x0, z0] = places()[done.dancer] ?? done.p;
+    // A click without a move only picks the dancer (for the move, featured and name tools).
+    if (Math.hypot(done.p[0] - x0, done.p[1] - z0) < 1e-9) return draw();
     onDrop(done.start, done.shape, done.dancer + 1, done.p[0], done.p[1]);
   });
 

@@ -60,8 +60,16 @@ class Studio {
     private history: EditHistory,
     private p: Panel,
   ) {
-    this.map = createEditMap(p.canvas, p.readout, host.show, (start, shape, dancer, x, z) =>
-      this.edit((doc) => pinPosition(doc, start, shape, dancer, x, z)));
+    this.map = createEditMap(
+      p.canvas,
+      p.readout,
+      host.show,
+      (start, shape, dancer, x, z) => this.edit((doc) => pinPosition(doc, start, shape, dancer, x, z)),
+      (dancer) => {
+        p.who.value = String(dancer);
+        this.shownEight = -1;
+      },
+    );
   }
 
   get show(): Show {
