@@ -1,7 +1,7 @@
 """Audio input benchmark (issues 10, 14): the recording front end on renders it was not tuned to.
 
-    .venv/bin/python bench/bench_audio.py              # 12 RWC dev songs x 4 conditions, + speed
-    .venv/bin/python bench/bench_audio.py --songs 4    # a quicker look (every 12th song)
+    .venv/bin/python bench/bench_audio.py              # 4 RWC dev songs (every 12th) x 4 conditions
+    .venv/bin/python bench/bench_audio.py --songs 12 --every 4   # 12 songs (renders take minutes each)
     .venv/bin/python bench/bench_audio.py --render     # only make the renders (cached)
 
 Each RWC MIDI is rendered with FluidSynth in four conditions, so the audio path is not measured on one
@@ -133,7 +133,8 @@ def analyse_fresh(audio: Path):  # noqa: ANN201
 
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--songs", type=int, default=12, help="how many songs (every 50/N-th, fixed)")
+    ap.add_argument("--songs", type=int, default=4, help="how many songs (default 4)")
+    ap.add_argument("--every", type=int, default=12, help="take every N-th dev song (default 12)")
     ap.add_argument("--render", action="store_true", help="only make the cached renders")
     args = ap.parse_args()
     lines = ["## Audio input", ""]
@@ -142,8 +143,7 @@ def main() -> None:
         why = f"{DATA} is absent" if not DATA.is_dir() else f"SoundFonts missing: {missing}"
         print("\n".join(lines + [f"Skipped: {why} (scripts/sysdeps.sh bench installs them)."]))
         return
-    every = max(1, 50 // max(1, args.songs))
-    songs = sorted((DATA / "midi").glob("*.mid"))[::every][: args.songs]
+    songs = sorted((DATA / "midi").glob("*.mid"))[:: max(1, args.every)][: args.songs]
     per: dict[str, list[dict[str, float]]] = {c: [] for c in CONDITIONS}
     speed = []
     for mid in songs:
@@ -157,15 +157,18 @@ def main() -> None:
             per[cond].append({"song": mid.stem, **score(music, mid.stem, factor)})  # type: ignore[dict-item]
     if args.render:
         return
-    print("\n".join(lines + markdown(per, speed, len(songs), args.songs)))
+    cmd = "" if (args.songs, args.every) == (4, 12) else f" --songs {args.songs} --every {args.every}"
+    print("\n".join(lines + markdown(per, speed, songs, cmd)))
 
 
-def markdown(per: dict[str, list[dict[str, float]]], speed: list[float], n: int, asked: int) -> list[str]:
+def markdown(
+    per: dict[str, list[dict[str, float]]], speed: list[float], songs: list[Path], cmd: str
+) -> list[str]:
     means = {c: {k: float(np.nanmean([r[k] for r in rows])) for k in KEYS} for c, rows in per.items()}
     allm = {k: float(np.nanmean([means[c][k] for c in per])) for k in KEYS}
     out = [
-        f"Command: `.venv/bin/python bench/bench_audio.py{'' if asked == 12 else f' --songs {asked}'}` — "
-        f"{n} RWC dev songs, each rendered in {len(per)} conditions, analysed as recordings and scored "
+        f"Command: `.venv/bin/python bench/bench_audio.py{cmd}` — {len(songs)} RWC dev songs "
+        f"({', '.join(p.stem for p in songs)}), each rendered in {len(per)} conditions, analysed as recordings and scored "
         "against the human labels (mir_eval; see Music analysis). No audio parameter was tuned on them.",
         "",
         "| condition | F@3s | F@0.5s | beat F | AMLt | chorus found (time) | chorus prec. | chorus sections "
