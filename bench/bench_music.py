@@ -11,6 +11,11 @@ the share of human downbeats with a grid downbeat within 0.1 s, and the number o
 differs from the song's usual bar length), and chorus overlap (share of the human chorus
 time that we label chorus, with its precision: the share of our chorus time that is human chorus). The reference "boundaries every 8 bars from the first human downbeat"
 is computed alongside, so the numbers can be read against a trivial baseline.
+
+Issue 14: per-section measures (human chorus sections labelled chorus, our chorus sections that are
+human chorus, verse / chorus / other accuracy per human section) and a 5-fold cross-validation of
+the two structure parameters over the 50 songs, reporting the held-out folds, the training folds
+and the gap (bench/music_eval.py says how).
 """
 
 from __future__ import annotations
