@@ -9,6 +9,7 @@ place in its parent's frame, its rotation turns the bone about its parent's axes
 
 from __future__ import annotations
 
+import struct
 from pathlib import Path
 
 import numpy as np
@@ -71,23 +72,42 @@ def bezier(curve: np.ndarray, u: np.ndarray) -> np.ndarray:
     return along(y1, y2, (lo + hi) / 2)
 
 
+def raw_rotations(path: Path) -> np.ndarray:
+    """The bone keys' rotation quaternions (K, 4) xyzw in file order, read with ``struct`` from the
+    format's published layout (a 30-byte signature, a 20-byte model name, a count, then 111-byte
+    records: 15-byte name, frame, 3 floats, 4 floats, 64 bytes)."""
+    data = Path(path).read_bytes()
+    (count,) = struct.unpack_from("<I", data, 50)
+    return np.array([struct.unpack_from("<4f", data, 54 + 111 * i + 31) for i in range(count)], dtype=float)
+
+
 def read_keys(path: Path) -> dict[str, tuple[np.ndarray, np.ndarray, Rotation, np.ndarray]]:
-    """Each bone's keys from pypmxvmd: frames, positions, rotations (its Euler angles, degrees,
-    are roll x, pitch y, yaw z composed as z · y · x) and the interpolation curves into each key
-    (K, 4 channels X Y Z R, 4 control values x1 y1 x2 y2)."""
+    """Each bone's keys from pypmxvmd: frames, positions, rotations and the interpolation curves into
+    each key (K, 4 channels X Y Z R, 4 control values x1 y1 x2 y2).
+
+    pypmxvmd hands rotations over as Euler angles (degrees; roll x, pitch y, yaw z composed as
+    z · y · x), which lose the rotation at gimbal lock (pitch ±90°, e.g. an elbow bent square), so
+    the rotations are the file's own quaternions (:func:`raw_rotations`), checked against
+    pypmxvmd's angles everywhere else."""
     import pypmxvmd
 
     motion = pypmxvmd.load_vmd(str(path))
+    quats = raw_rotations(path)
+    assert len(quats) == len(motion.bone_frames)
+    for f, q in zip(motion.bone_frames, quats, strict=True):
+        if abs(abs(f.rotation[1]) - 90.0) > 1.0:  # a degree away from gimbal lock the readings agree
+            euler = Rotation.from_euler("ZYX", f.rotation[::-1], degrees=True)
+            assert (euler * Rotation.from_quat(q).inv()).magnitude() < 1e-4, f.bone_name
     by_bone: dict[str, list] = {}
-    for f in motion.bone_frames:
-        by_bone.setdefault(f.bone_name, []).append(f)
+    for f, q in zip(motion.bone_frames, quats, strict=True):
+        by_bone.setdefault(f.bone_name, []).append((f, q))
     out = {}
-    for name, frames in by_bone.items():
-        frames.sort(key=lambda f: f.frame_number)
-        t = np.array([f.frame_number for f in frames], dtype=float)
-        pos = np.array([f.position for f in frames], dtype=float)
-        rot = Rotation.from_euler("ZYX", [f.rotation[::-1] for f in frames], degrees=True)
-        curves = np.array([f.interpolation for f in frames], dtype=float).reshape(-1, 4, 4)
+    for name, pairs in by_bone.items():
+        pairs.sort(key=lambda fq: fq[0].frame_number)
+        t = np.array([f.frame_number for f, _ in pairs], dtype=float)
+        pos = np.array([f.position for f, _ in pairs], dtype=float)
+        rot = Rotation.from_quat([q for _, q in pairs])
+        curves = np.array([f.interpolation for f, _ in pairs], dtype=float).reshape(-1, 4, 4)
         out[name] = (t, pos, rot, curves)
     return out
 
