@@ -61,35 +61,42 @@ def round_trip_cm(baked, folder: Path) -> str:  # noqa: ANN001
     return f"{worst * 100:.2f} cm (target ≤ {TARGET_CM:g} cm)"
 
 
-def main() -> int:
+def planned_show(tmp: Path):  # noqa: ANN201
+    """The benchmark song planned for 7 dancers, baked at 30 fps, with its lights."""
     from gunbu.choreo import plan as make_plan
-    from gunbu.export import write_dancer_bvh, write_glb
-    from gunbu.export.glb import build_gltf
-    from gunbu.export.vmd import MMD_BONES, write_camera_vmd, write_dancer_vmd
-    from gunbu.lighting import design_lights, export_cues
-    from gunbu.lighting.qxw import export_qxw
+    from gunbu.lighting import design_lights
     from gunbu.motion import Library
     from gunbu.music import analyze
     from gunbu.show import bake
     from gunbu.stage import Stage
 
+    if RWC_SONG.is_file():
+        song, which = RWC_SONG, "RWC-MDB-P-2001 No. 4 (`RWC_P004.mid`)"
+    else:
+        from gunbu.demo import write_demo_song
+
+        song, which = (
+            write_demo_song("long", tmp / "long.mid"),
+            "built-in demo `long` (../shared/data absent)",
+        )
+    log(f"planning {song.name} for {N_DANCERS} dancers …")
+    library = Library.load_builtin()
+    music = analyze(song)
+    plan = make_plan(music, N_DANCERS, library, Stage(), 0)
+    baked = bake(plan, library, fps=30)
+    return which, music, plan, baked, design_lights(plan, baked.energy_per_count, 0)
+
+
+def main() -> int:
+    from gunbu.export import write_dancer_bvh, write_glb
+    from gunbu.export.glb import build_gltf
+    from gunbu.export.vmd import MMD_BONES, write_camera_vmd, write_dancer_vmd
+    from gunbu.lighting import export_cues
+    from gunbu.lighting.qxw import export_qxw
+
     with tempfile.TemporaryDirectory(prefix="gunbu-bench-exports-") as tmp_name:
         tmp = Path(tmp_name)
-        if RWC_SONG.is_file():
-            song, which = RWC_SONG, "RWC-MDB-P-2001 No. 4 (`RWC_P004.mid`)"
-        else:
-            from gunbu.demo import write_demo_song
-
-            song, which = (
-                write_demo_song("long", tmp / "long.mid"),
-                "built-in demo `long` (../shared/data absent)",
-            )
-        log(f"planning {song.name} for {N_DANCERS} dancers …")
-        library = Library.load_builtin()
-        music = analyze(song)
-        plan = make_plan(music, N_DANCERS, library, Stage(), 0)
-        baked = bake(plan, library, fps=30)
-        lights = design_lights(plan, baked.energy_per_count, 0)
+        which, music, plan, baked, lights = planned_show(tmp)
         (tmp / "dancers").mkdir()
         rows = []
 
