@@ -156,3 +156,9 @@ def test_bad_input_is_one_error(tmp_path: Path) -> None:
         sjis("とても長いボーンの名前です", 15)
     with pytest.raises(InputError, match="cannot write the VMD"):
         write_dancer_vmd(baked_from_arrays(1), 0, tmp_path / "no" / "such" / "01.vmd")
+
+
+def test_the_same_show_gives_the_same_vmd_bytes(tmp_path: Path) -> None:
+    a = write_dancer_vmd(baked_from_arrays(2), 1, tmp_path / "a.vmd").read_bytes()
+    b = write_dancer_vmd(baked_from_arrays(2), 1, tmp_path / "b.vmd").read_bytes()
+    assert a == b and len(a) > 1000

@@ -236,3 +236,9 @@ def test_qlcplus_plays_the_first_cues_on_the_spots_addresses(qlcplus, tracks) ->
 def test_a_missing_folder_is_one_error(tmp_path: Path, tracks) -> None:  # noqa: ANN001
     with pytest.raises(InputError, match="no such folder"):
         export_qxw(tracks, tmp_path / "nowhere" / "lights.qxw", DURATION_S)
+
+
+def test_the_same_cues_give_the_same_workspace_bytes(tmp_path: Path, tracks) -> None:  # noqa: ANN001
+    a = export_qxw(tracks, tmp_path / "a.qxw", DURATION_S).read_bytes()
+    b = export_qxw(tracks, tmp_path / "b.qxw", DURATION_S).read_bytes()
+    assert a == b
