@@ -91,7 +91,10 @@ def bone_records(
     if curves is None:
         rec["curve"] = BONE_CURVE
     else:
-        rec["curve"] = np.array([bone_curve(*map(int, c)) for c in curves], dtype=np.uint8).reshape(-1, 64)
+        # a few distinct curves among many keys: build each once
+        distinct, which = np.unique(np.asarray(curves, dtype=int).reshape(-1, 4), axis=0, return_inverse=True)
+        table = np.array([bone_curve(*map(int, c)) for c in distinct], dtype=np.uint8).reshape(-1, 64)
+        rec["curve"] = table[which.ravel()]
     return rec
 
 
