@@ -34,7 +34,7 @@ def test_output_folder_has_every_file_of_the_contract(paper1_show: Path) -> None
     for name in ("camera.vmd", "lights.csv", "lights.qxw"):
         assert (paper1_show / name).is_file(), name
     files = read_show_json(paper1_show / "show.json")["files"]
-    assert files["camera"] == "camera.vmd" and files["lights_qlc"] == "lights.qxw"
+    assert files["mmd_camera"] == "camera.vmd" and files["lights_qlc"] == "lights.qxw"
 
 
 def test_show_json_is_valid_and_describes_the_dancers(paper1_show: Path) -> None:

@@ -153,4 +153,4 @@ def _write_scene(
         write_dancer_vmd(baked, k, folder / "dancers" / f"{k + 1:02d}.vmd")
     write_mmd_readme(folder / "dancers")
     files["dancers"] = "dancers/"
-    files["camera"] = write_camera_vmd(baked, folder / "camera.vmd").name
+    files["mmd_camera"] = write_camera_vmd(baked, folder / "camera.vmd").name
