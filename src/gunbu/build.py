@@ -215,4 +215,4 @@ def _write_scene(
         write_vrma(baked, k, folder / "dancers" / f"{k + 1:02d}.vrma")
     write_mmd_readme(folder / "dancers")
     files["dancers"] = "dancers/"
-    files["camera"] = write_camera_vmd(baked, folder / "camera.vmd").name
+    files["mmd_camera"] = write_camera_vmd(baked, folder / "camera.vmd").name
