@@ -17,6 +17,7 @@ the peak memory. Seeded: the same inputs every run.
 from __future__ import annotations
 
 import argparse
+import os
 import resource
 import subprocess
 import sys
@@ -31,30 +32,38 @@ sys.path.insert(0, str(Path(__file__).resolve().parent))
 import fuzz_corpus as fc  # noqa: E402
 
 SHARE = {"midi": 0.4, "bvh": 0.4, "audio": 0.2}
+BUDGET_S = float(os.environ.get("GUNBU_BENCH_BUDGET_S", "0") or 0)
+CORPUS_RESERVE_S = 90.0
 COMMANDS = {"midi": ["analyze"], "bvh": ["import-bvh", "--out"], "audio": ["analyze"]}
 
 
 def fuzz_readers(
-    n_inputs: int, seed: int, folder: Path
+    n_inputs: int, seed: int, folder: Path, stop_at: float = float("inf")
 ) -> tuple[Counter[tuple[str, str]], list[fc.Outcome], dict[str, fc.Outcome]]:
+    """Mutated inputs, the kinds interleaved by their shares, until ``n_inputs`` or ``stop_at``."""
     rng = np.random.default_rng(seed)
     seeds = fc.seeds()
+    for kind in fc.KINDS:  # warm up: the readers' imports (librosa: seconds) are not an input's time
+        fc.run_one(kind, seeds[kind][0], folder)
     counts: Counter[tuple[str, str]] = Counter()
     bad: list[fc.Outcome] = []
     worst: dict[str, fc.Outcome] = {}
-    for kind in fc.KINDS:
-        n = int(round(n_inputs * SHARE[kind]))
-        for i in range(n):
-            base = seeds[kind][i % len(seeds[kind])]
-            data = fc.mutate_tokens(base, rng) if kind == "bvh" and i % 2 else fc.mutate(base, rng)
-            out = fc.run_one(kind, data, folder)
-            counts[(kind, out.result)] += 1
-            if out.result in ("traceback", "multiline", "slow") and len(bad) < 20:
-                bad.append(out)
-            if kind not in worst or out.seconds > worst[kind].seconds:
-                worst[kind] = out
-            if (i + 1) % 1000 == 0:
-                print(f"bench_fuzz: {kind} {i + 1}/{n}", file=sys.stderr)
+    order = [k for k in fc.KINDS for _ in range(int(SHARE[k] * 10))]
+    for i in range(n_inputs):
+        if time.perf_counter() > stop_at:
+            print(f"bench_fuzz: time budget reached after {i} inputs", file=sys.stderr)
+            break
+        kind = order[i % len(order)]
+        base = seeds[kind][(i // len(order)) % len(seeds[kind])]
+        data = fc.mutate_tokens(base, rng) if kind == "bvh" and i % 2 else fc.mutate(base, rng)
+        out = fc.run_one(kind, data, folder)
+        counts[(kind, out.result)] += 1
+        if out.result in ("traceback", "multiline", "slow") and len(bad) < 20:
+            bad.append(out)
+        if kind not in worst or out.seconds > worst[kind].seconds:
+            worst[kind] = out
+        if (i + 1) % 1000 == 0:
+            print(f"bench_fuzz: {i + 1}/{n_inputs}", file=sys.stderr)
     return counts, bad, worst
 
 
@@ -86,8 +95,11 @@ def main() -> int:
     ap.add_argument("--seed", type=int, default=0)
     args = ap.parse_args()
     t0 = time.perf_counter()
+    # Under make bench the collector's budget (GUNBU_BENCH_BUDGET_S) stops the mutations early,
+    # leaving time for the corpus through the command line; the table says how many were tried.
+    stop_at = t0 + BUDGET_S - CORPUS_RESERVE_S if BUDGET_S > 0 else float("inf")
     with tempfile.TemporaryDirectory(prefix="gunbu-fuzz-") as tmp:
-        counts, notable, slowest = fuzz_readers(args.inputs, args.seed, Path(tmp))
+        counts, notable, slowest = fuzz_readers(args.inputs, args.seed, Path(tmp), stop_at)
         peak_gb = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 2**20
         cli = run_corpus_cli(Path(tmp))
     total = time.perf_counter() - t0
