@@ -60,7 +60,7 @@ def fuzz_readers(
         counts[(kind, out.result)] += 1
         if out.result in ("traceback", "multiline", "slow") and len(bad) < 20:
             bad.append(out)
-        if kind not in worst or out.seconds > worst[kind].seconds:
+        if kind not in worst or out.cpu_seconds > worst[kind].cpu_seconds:
             worst[kind] = out
         if (i + 1) % 1000 == 0:
             print(f"bench_fuzz: {i + 1}/{n_inputs}", file=sys.stderr)
@@ -68,7 +68,7 @@ def fuzz_readers(
 
 
 def run_corpus_cli(folder: Path) -> list[tuple[str, int, int, float, float]]:
-    """(case, exit status, stderr lines, seconds, peak GB) of each corpus case through the CLI."""
+    """(case, exit status, stderr lines, CPU seconds, peak GB) of each corpus case through the CLI."""
     rows = []
     for name, kind, data in fc.corpus():
         path = folder / f"case{fc.SUFFIX[kind]}"
@@ -76,10 +76,11 @@ def run_corpus_cli(folder: Path) -> list[tuple[str, int, int, float, float]]:
         cmd = [sys.executable, "-m", "gunbu.cli", "-q", COMMANDS[kind][0], str(path)]
         if kind == "bvh":
             cmd += ["--out", str(folder / "lib")]
-        t0 = time.perf_counter()
+        before = resource.getrusage(resource.RUSAGE_CHILDREN)
         run = subprocess.run(cmd, capture_output=True, text=True, timeout=600)
-        took = time.perf_counter() - t0
-        peak = resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss / 2**20
+        after = resource.getrusage(resource.RUSAGE_CHILDREN)
+        took = after.ru_utime + after.ru_stime - before.ru_utime - before.ru_stime
+        peak = after.ru_maxrss / 2**20
         lines = len(run.stderr.splitlines())
         rows.append((name, run.returncode, lines, took, peak))
         print(
@@ -114,29 +115,33 @@ def main() -> int:
         f"--inputs {args.inputs} --seed {args.seed}`, {total:.0f} s in all), then the {len(cli)} "
         "cases of issue 17's adversarial run through the command line.\n"
     )
-    print("| reader | tried | clean errors | successes | tracebacks | over 30 s | worst time |")
+    print("| reader | tried | clean errors | successes | tracebacks | over 30 s | worst CPU time (wall) |")
     print("|---|---|---|---|---|---|---|")
-    worst = {k: o.seconds for k, o in slowest.items()}
+    worst = {k: o.cpu_seconds for k, o in slowest.items()}
+    wall = {k: o.seconds for k, o in slowest.items()}
     for kind in fc.KINDS:
         k_tried = sum(v for (k, _), v in counts.items() if k == kind)
         print(
             f"| {kind} | {k_tried} | {n('clean', kind)} | {n('ok', kind)} | "
-            f"{n('traceback', kind) + n('multiline', kind)} | {n('slow', kind)} | {worst.get(kind, 0):.2f} s |"
+            f"{n('traceback', kind) + n('multiline', kind)} | {n('slow', kind)} | {worst.get(kind, 0):.2f} s ({wall.get(kind, 0):.2f} s) |"
         )
     print(
         f"| **all** | **{tried}** | {n('clean')} | {n('ok')} | **{n('traceback') + n('multiline')}** | "
         f"{n('slow')} | {max(worst.values(), default=0):.2f} s |\n"
     )
-    print(f"Peak memory of the fuzzing process: {peak_gb:.2f} GB.\n")
+    print(
+        f"Peak memory of the fuzzing process: {peak_gb:.2f} GB. Times are CPU seconds (the machine "
+        "may be shared), wall clock in brackets.\n"
+    )
     internal = sum(1 for _, code, *_ in cli if code == 1)
     one_line = sum(1 for _, code, lines, *_ in cli if code == 2 and lines == 1)
     refused = sum(1 for _, code, *_ in cli if code == 2)
     print(
         f"Command line on the corpus: {refused} refused ({one_line} with exactly one stderr line), "
         f"{sum(1 for _, c, *_ in cli if c == 0)} read, **{internal} internal errors**, worst "
-        f"{max(r[3] for r in cli):.1f} s, peak {max(r[4] for r in cli):.2f} GB.\n"
+        f"{max(r[3] for r in cli):.1f} s of CPU, peak {max(r[4] for r in cli):.2f} GB.\n"
     )
-    print("| case | exit | stderr lines | time |\n|---|---|---|---|")
+    print("| case | exit | stderr lines | CPU time |\n|---|---|---|---|")
     for name, code, lines, took, _ in cli:
         print(f"| {name} | {code} | {lines} | {took:.1f} s |")
     for o in notable:

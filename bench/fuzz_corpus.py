@@ -26,7 +26,7 @@ from gunbu.errors import GunbuError
 
 KINDS = ("midi", "bvh", "audio")
 SUFFIX = {"midi": ".mid", "bvh": ".bvh", "audio": ".wav"}
-TIME_LIMIT_S = 30.0  # an input that takes longer is a failure of the limits, whatever its outcome
+TIME_LIMIT_S = 30.0  # CPU seconds: an input that takes longer fails the limits, whatever its outcome
 
 
 # -- seed inputs ---------------------------------------------------------------------------------
@@ -236,13 +236,14 @@ def _deadline(seconds: float) -> Iterator[None]:
     def fire(signum: int, frame: object) -> None:
         raise _TooSlow()
 
-    previous = signal.signal(signal.SIGALRM, fire)
-    signal.setitimer(signal.ITIMER_REAL, seconds)
+    # CPU time of this process (ITIMER_PROF): a busy machine does not make an input "slow".
+    previous = signal.signal(signal.SIGPROF, fire)
+    signal.setitimer(signal.ITIMER_PROF, seconds)
     try:
         yield
     finally:
-        signal.setitimer(signal.ITIMER_REAL, 0)
-        signal.signal(signal.SIGALRM, previous)
+        signal.setitimer(signal.ITIMER_PROF, 0)
+        signal.signal(signal.SIGPROF, previous)
 
 
 def run_one(kind: str, data: bytes, folder: Path, time_limit_s: float = TIME_LIMIT_S) -> Outcome:
