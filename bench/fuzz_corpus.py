@@ -64,6 +64,16 @@ def midi_bytes(
     return buf.getvalue()
 
 
+def with_meta(data: bytes, meta: bytes) -> bytes:
+    """``data`` (a file of :func:`midi_bytes`) with a raw meta event first in its second track."""
+    buf = bytearray(data)
+    i = buf.index(b"MTrk", 14)
+    event = b"\x00\xff" + meta
+    buf[i + 4 : i + 8] = (int.from_bytes(buf[i + 4 : i + 8], "big") + len(event)).to_bytes(4, "big")
+    buf[i + 8 : i + 8] = event
+    return bytes(buf)
+
+
 def bvh_text(frames: int = 8, frame_time: str = "0.0333333", nested: int = 0, joints: int = 3) -> bytes:
     """A chain of ``joints`` joints (hips, spine, …) or ``nested`` more, with ``frames`` rows."""
     names = ["hips", "spine", "chest", "neck", "head"][: max(1, joints)] + [f"j{k}" for k in range(nested)]
@@ -119,6 +129,7 @@ def corpus() -> list[tuple[str, str, bytes]]:
         ("midi: every note at time 0", "midi", midi_bytes(all_at_zero=True)),
         ("midi: 0 ticks per beat", "midi", midi_bytes()[:12] + b"\x00\x00" + midi_bytes()[14:]),
         ("midi: cut short", "midi", midi_bytes()[:40]),
+        ("midi: a key signature that does not exist", "midi", with_meta(midi_bytes(), b"\x59\x02\xfc\x02")),
         ("midi: text", "midi", b"this is not a MIDI file\n" * 10),
         ("bvh: 200,000 frames", "bvh", bvh_text(frames=200_000, joints=2)),
         ("bvh: 100,000 nested joints", "bvh", bvh_text(frames=1, nested=100_000)),

@@ -13,6 +13,7 @@ from pathlib import Path
 
 import mido
 import numpy as np
+from mido.midifiles.meta import KeySignatureError
 
 from gunbu.errors import InputError
 from gunbu.limits import MAX_SONG_S, too_long
@@ -113,7 +114,16 @@ def _read(path: Path) -> mido.MidiFile:
     try:
         # clip=True: tolerate data bytes > 127 written by sloppy sequencers instead of failing.
         return mido.MidiFile(str(path), clip=True)
-    except (OSError, EOFError, ValueError, KeyError, IndexError, TypeError, AssertionError) as exc:
+    except (
+        OSError,
+        EOFError,
+        ValueError,
+        KeyError,
+        IndexError,
+        TypeError,
+        AssertionError,
+        KeySignatureError,
+    ) as exc:
         raise InputError(f"{path.name}: {_read_problem(exc)}; give a Standard MIDI File (.mid)") from None
 
 
@@ -130,6 +140,8 @@ _READ_PROBLEMS = (
 
 
 def _read_problem(exc: BaseException) -> str:
+    if isinstance(exc, KeySignatureError):  # found by bench/bench_fuzz.py
+        return "the MIDI file is damaged (a key signature that does not exist)"
     if isinstance(exc, EOFError):
         return "the MIDI file is cut short (it ends in the middle of a chunk)"
     if isinstance(exc, PermissionError):
