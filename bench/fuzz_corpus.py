@@ -84,7 +84,10 @@ def bvh_text(frames: int = 8, frame_time: str = "0.0333333", nested: int = 0, jo
     lines += ["End Site", "{", "  OFFSET 0 5 0", "}"] + ["}"] * len(names)
     n_channels = 6 + 3 * (len(names) - 1)
     rng = np.random.default_rng(frames)
-    rows = [" ".join(f"{v:.4f}" for v in rng.uniform(-20, 20, n_channels)) for _ in range(frames)]
+    distinct = [
+        " ".join(f"{v:.4f}" for v in rng.uniform(-20, 20, n_channels)) for _ in range(min(frames, 64))
+    ]
+    rows = [distinct[k % len(distinct)] for k in range(frames)]
     lines += ["MOTION", f"Frames: {frames}", f"Frame Time: {frame_time}", *rows, ""]
     return "\n".join(lines).encode("ascii")
 
