@@ -11,6 +11,7 @@ against the issue's targets: at most 60 s and 2 GB.
 from __future__ import annotations
 
 import argparse
+import os
 import resource
 import subprocess
 import sys
@@ -23,6 +24,7 @@ import mido
 from gunbu.demo import write_demo_song
 from gunbu.limits import MAX_SONG_S
 
+NEEDS_S = 300.0  # CPU seconds the run takes on the 2-core machine, with margin
 TARGET_S = 60.0
 TARGET_GB = 2.0
 
@@ -60,6 +62,14 @@ def main() -> int:
     ap.add_argument("--dancers", type=int, default=64)
     ap.add_argument("--minutes", type=float, default=MAX_SONG_S / 60 - 0.3)
     args = ap.parse_args()
+    budget = float(os.environ.get("GUNBU_BENCH_BUDGET_S", "0") or 0)
+    if 0 < budget < NEEDS_S:  # under make bench's collector, which cannot spare it the time
+        print("## Long songs\n")
+        print(
+            f"_Not run by `make bench` (its share of the budget, {budget:.0f} s, is less than the "
+            f"{NEEDS_S:.0f} s it needs): run `.venv/bin/python bench/bench_long.py`._"
+        )
+        return 0
     with tempfile.TemporaryDirectory(prefix="gunbu-bench-long-") as tmp:
         song = Path(tmp) / "twenty.mid"
         length = long_midi(song, args.minutes)

@@ -24,7 +24,7 @@ from pathlib import Path
 REPO = Path(__file__).resolve().parents[1]
 BENCH = REPO / "bench"
 OUT = REPO / "docs" / "BENCHMARKS.md"
-AREAS = ("music", "motion", "retarget", "stage", "choreo", "lighting", "show", "quality")
+AREAS = ("music", "motion", "retarget", "stage", "choreo", "lighting", "show", "fuzz", "quality")
 TOTAL_BUDGET_S = 14 * 60  # leaves a minute of the 15 for setup and writing
 # Quality generates three shows per song: it is run last and keeps at least this share of the
 # budget (it stops starting songs when its time is up); each other script may take up to MAX_SCRIPT_S while leaving MIN_SCRIPT_S to every later one.

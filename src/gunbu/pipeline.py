@@ -11,6 +11,8 @@ from pathlib import Path
 
 from gunbu.demo import write_demo_song
 from gunbu.destination import check_destination, show_folder
+from gunbu.formats import is_audio
+from gunbu.limits import recording_seconds
 from gunbu.options import ShowOptions, check_options, check_song_path
 from gunbu.progress import Progress
 
@@ -24,6 +26,8 @@ def generate(song: Path, out_dir: Path | None, opts: ShowOptions, progress: Prog
     out_dir = Path(out_dir) if out_dir is not None else Path("out") / song.stem
     dest = check_destination(out_dir, opts.force, opts.replace, _inputs(song, opts))
     check_options(opts)
+    if is_audio(song):  # a recording over the length limit is refused before the stages load
+        recording_seconds(song, str(song))
     # The stages take over a second to import: bad input and options have been refused before it.
     from gunbu.build import build_show
 
