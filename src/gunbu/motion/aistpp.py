@@ -206,7 +206,7 @@ def read_smpl_npz(path: str | Path) -> SmplMotion:
             fps = float(z["fps"]) if "fps" in z.files else 30.0
     except InputError:
         raise
-    except (OSError, ValueError, EOFError, zipfile.BadZipFile) as e:
+    except (OSError, ValueError, TypeError, EOFError, zipfile.BadZipFile) as e:  # TypeError: fps (2,)
         raise InputError(f"{path}: not a readable .npz file ({e.__class__.__name__})") from None
     if poses.ndim == 2 and poses.shape[1] == 72:
         poses = poses.reshape(-1, 24, 3)
