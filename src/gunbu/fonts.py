@@ -17,6 +17,7 @@ from pathlib import Path
 # directly: matplotlib's font cache may predate the font's installation).
 CJK_FONTS = (
     ("Noto Sans CJK JP", "/usr/share/fonts/opentype/noto/NotoSansCJK-Regular.ttc"),
+    ("Noto Sans CJK JP", "/usr/share/fonts/opentype/noto/NotoSansCJK-Bold.ttc"),
     ("IPAGothic", "/usr/share/fonts/opentype/ipafont-gothic/ipag.ttf"),
     ("IPAexGothic", "/usr/share/fonts/opentype/ipaexfont-gothic/ipaexg.ttf"),
     ("Noto Sans JP", ""),
@@ -35,24 +36,30 @@ def cjk_family() -> str | None:
     """The first CJK-capable family matplotlib can use here, registering its file when needed."""
     from matplotlib import font_manager
 
-    known = {f.name for f in font_manager.fontManager.ttflist}
+    known = {f.fname for f in font_manager.fontManager.ttflist}
+    found: str | None = None
     for family, path in CJK_FONTS:
-        if family in known:
-            return family
-        if path and Path(path).is_file():
+        if found is not None and family != found:
+            break
+        if path and path not in known and Path(path).is_file():
             try:
-                font_manager.fontManager.addfont(path)
+                font_manager.fontManager.addfont(path)  # the bold face too, when it is there
             except (OSError, RuntimeError, ValueError):
                 continue
-            if family in {f.name for f in font_manager.fontManager.ttflist}:
-                return family
-    return None
+        if family in {f.name for f in font_manager.fontManager.ttflist}:
+            found = family
+    return found
 
 
 def use_sheet_fonts() -> str | None:
     """Put the CJK family after the sheets' Latin font; returns it (None: there is none)."""
+    import logging
+
     import matplotlib
 
+    # "findfont: Failed to find font weight bold for IPAGothic, now using 400": a face the font
+    # does not have is drawn in the regular one, which is all the user needs to know.
+    logging.getLogger("matplotlib.font_manager").setLevel(logging.ERROR)
     family = cjk_family()
     if family is not None:
         # Fallback goes through the families named in font.family (a generic name stands for one).

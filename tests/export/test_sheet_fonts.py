@@ -42,3 +42,22 @@ def test_a_japanese_title_is_drawn_without_missing_glyphs(tmp_path: Path, charse
         warnings.simplefilter("error")  # matplotlib's "Glyph … missing from font(s)" is a UserWarning
         write_formation_sheet(p, tmp_path / "f.pdf", tmp_path / "f.png")
     assert (tmp_path / "f.pdf").stat().st_size > 0 and missing_font_note("夜に駆ける") is None
+
+
+def test_quiet_generate_of_a_japanese_song_prints_nothing_on_stderr(tmp_path: Path) -> None:
+    import subprocess
+
+    import mido
+
+    sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "music"))
+    from midi_songs import build_midi, chords, drum_groove
+
+    mid = build_midi([chords(32), drum_groove(32)])
+    mid.tracks[0].insert(0, mido.MetaMessage("track_name", name="夜に駆ける".encode().decode("latin-1")))
+    mid.save(tmp_path / "song.mid")
+    cmd = [sys.executable, "-m", "gunbu.cli", "--quiet", "generate", str(tmp_path / "song.mid")]
+    cmd += ["--dancers", "2", "--no-audio", "--lights", "off", "--out", str(tmp_path / "show")]
+    run = subprocess.run(cmd, capture_output=True, text=True, timeout=600)
+    assert run.returncode == 0, run.stderr
+    assert run.stderr == ""  # no "Glyph … missing", no note: (or the font note when none is installed)
+    assert (tmp_path / "show" / "formations.pdf").is_file()
