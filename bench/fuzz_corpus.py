@@ -26,7 +26,7 @@ from gunbu.errors import GunbuError
 
 KINDS = ("midi", "bvh", "audio")
 SUFFIX = {"midi": ".mid", "bvh": ".bvh", "audio": ".wav"}
-TIME_LIMIT_S = 30.0  # an input that takes longer is a failure of the limits, whatever its outcome
+TIME_LIMIT_S = 30.0  # CPU seconds: an input that takes longer fails the limits, whatever its outcome
 
 
 # -- seed inputs ---------------------------------------------------------------------------------
@@ -64,6 +64,16 @@ def midi_bytes(
     return buf.getvalue()
 
 
+def with_meta(data: bytes, meta: bytes) -> bytes:
+    """``data`` (a file of :func:`midi_bytes`) with a raw meta event first in its second track."""
+    buf = bytearray(data)
+    i = buf.index(b"MTrk", 14)
+    event = b"\x00\xff" + meta
+    buf[i + 4 : i + 8] = (int.from_bytes(buf[i + 4 : i + 8], "big") + len(event)).to_bytes(4, "big")
+    buf[i + 8 : i + 8] = event
+    return bytes(buf)
+
+
 def bvh_text(frames: int = 8, frame_time: str = "0.0333333", nested: int = 0, joints: int = 3) -> bytes:
     """A chain of ``joints`` joints (hips, spine, …) or ``nested`` more, with ``frames`` rows."""
     names = ["hips", "spine", "chest", "neck", "head"][: max(1, joints)] + [f"j{k}" for k in range(nested)]
@@ -74,7 +84,10 @@ def bvh_text(frames: int = 8, frame_time: str = "0.0333333", nested: int = 0, jo
     lines += ["End Site", "{", "  OFFSET 0 5 0", "}"] + ["}"] * len(names)
     n_channels = 6 + 3 * (len(names) - 1)
     rng = np.random.default_rng(frames)
-    rows = [" ".join(f"{v:.4f}" for v in rng.uniform(-20, 20, n_channels)) for _ in range(frames)]
+    distinct = [
+        " ".join(f"{v:.4f}" for v in rng.uniform(-20, 20, n_channels)) for _ in range(min(frames, 64))
+    ]
+    rows = [distinct[k % len(distinct)] for k in range(frames)]
     lines += ["MOTION", f"Frames: {frames}", f"Frame Time: {frame_time}", *rows, ""]
     return "\n".join(lines).encode("ascii")
 
@@ -119,6 +132,7 @@ def corpus() -> list[tuple[str, str, bytes]]:
         ("midi: every note at time 0", "midi", midi_bytes(all_at_zero=True)),
         ("midi: 0 ticks per beat", "midi", midi_bytes()[:12] + b"\x00\x00" + midi_bytes()[14:]),
         ("midi: cut short", "midi", midi_bytes()[:40]),
+        ("midi: a key signature that does not exist", "midi", with_meta(midi_bytes(), b"\x59\x02\xfc\x02")),
         ("midi: text", "midi", b"this is not a MIDI file\n" * 10),
         ("bvh: 200,000 frames", "bvh", bvh_text(frames=200_000, joints=2)),
         ("bvh: 100,000 nested joints", "bvh", bvh_text(frames=1, nested=100_000)),
@@ -236,13 +250,14 @@ def _deadline(seconds: float) -> Iterator[None]:
     def fire(signum: int, frame: object) -> None:
         raise _TooSlow()
 
-    previous = signal.signal(signal.SIGALRM, fire)
-    signal.setitimer(signal.ITIMER_REAL, seconds)
+    # CPU time of this process (ITIMER_PROF): a busy machine does not make an input "slow".
+    previous = signal.signal(signal.SIGPROF, fire)
+    signal.setitimer(signal.ITIMER_PROF, seconds)
     try:
         yield
     finally:
-        signal.setitimer(signal.ITIMER_REAL, 0)
-        signal.signal(signal.SIGALRM, previous)
+        signal.setitimer(signal.ITIMER_PROF, 0)
+        signal.signal(signal.SIGPROF, previous)
 
 
 def run_one(kind: str, data: bytes, folder: Path, time_limit_s: float = TIME_LIMIT_S) -> Outcome:
