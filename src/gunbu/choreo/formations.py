@@ -383,7 +383,12 @@ class _Chooser:
             t_free,
             self.rules,
         )
-        tr, design, self.design_turn = design_timing(tr, t, self.stage, self.rules, self.design_turn, label)
+        tr, design, staged_t, self.design_turn = design_timing(
+            tr, t, self.stage, self.rules, self.design_turn, label, t_free
+        )
+        if staged_t != t:
+            counts_why += f", {staged_t} to stage it"
+            t = staged_t
         tempo = local_tempo_bpm(self.music.counts_s, b, self.music.tempo_bpm)
         m_per_count = longest / t
         kinds = rank_travel_kinds(tempo, d.texture.energy, m_per_count, self.rules)
@@ -392,7 +397,8 @@ class _Chooser:
             f"{kind} travel ({tempo:.0f} BPM, energy {d.texture.energy:.2f}, longest path "
             f"{longest:.1f} m in {t} counts = {m_per_count:.2f} m/count)"
         )
-        self.transitions.append(TransitionSpan(arrive - t, arrive, move, tr, why_travel))
+        staged = "" if design == "together" else f"; staged: {tr.note}"
+        self.transitions.append(TransitionSpan(arrive - t, arrive, move, tr, why_travel + staged))
         self.spans.append((arrive, tr.formation.with_positions(tr.end), f"{label}: {shape_why}"))
         self.decisions.append(
             Decision(

@@ -93,6 +93,7 @@ class TimingRules:
     lively_counts: int
     brisk_counts: int
     min_move_counts: int
+    stage_extra_counts: int
 
 
 @dataclass(frozen=True)

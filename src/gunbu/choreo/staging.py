@@ -198,18 +198,21 @@ def music_counts(
 
 
 def design_timing(
-    tr: Transition, counts: int, stage: Stage, rules: Rules, turn: int, label: str
-) -> tuple[Transition, str, int]:
-    """The first timing design from ``turn`` on (rules ``[formation.timing] designs``) that fits, or
-    everybody together; returns (transition, design name, next turn)."""
+    tr: Transition, counts: int, stage: Stage, rules: Rules, turn: int, label: str, t_free: int
+) -> tuple[Transition, str, int, int]:
+    """The first timing design from ``turn`` on (rules ``[formation.timing] designs``) that fits in
+    ``counts`` or, when the paths leave no slack there, in up to ``[formation.timing] stage_extra_counts``
+    more of the ``t_free`` counts free before the section; else everybody together. Returns
+    (transition, design name, counts, next turn)."""
     tm = rules.formation.timing
     if label in tm.unison_labels or tr.window.size and np.any(tr.window != (0.0, 1.0)):
-        return tr, "together", turn
+        return tr, "together", counts, turn
     step = rules.travel.step_m_per_count * (1.0 + rules.travel.step_tolerance)
     k = len(tm.designs)
-    for i in range(k):
-        kind = tm.designs[(turn + i) % k]
-        out = designed(tr, kind, counts, stage, tm.min_move_counts, step)
-        if out is not None:
-            return out, kind, (turn + i + 1) % k
-    return tr, "together", turn
+    for t in range(counts, min(t_free, counts + tm.stage_extra_counts, rules.travel.max_counts) + 1):
+        for i in range(k):
+            kind = tm.designs[(turn + i) % k]
+            out = designed(tr, kind, t, stage, tm.min_move_counts, step)
+            if out is not None:
+                return out, kind, t, (turn + i + 1) % k
+    return tr, "together", counts, turn

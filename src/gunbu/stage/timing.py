@@ -59,12 +59,12 @@ def designed(
     when the design does not fit: too few counts for everyone to walk their path at ``step_m_per_count``
     (at least ``min_move_counts``), fewer than two groups, or clearance lost."""
     order, together = DESIGNS[kind]
-    dist = np.linalg.norm(tr.end - tr.start, axis=1)
+    dist = tr.distances_m  # along a curved path where a clearance repair swung it out
     moving = dist > 1e-6
     need = np.maximum(min_move_counts, np.ceil(dist / step_m_per_count - 1e-9))
     longest = int(need[moving].max()) if moving.any() else 0
     slack = counts - longest
-    if slack < 1 or tr.detour_m.any():
+    if slack < 1:
         return None
     groups = departure_groups(tr.start, moving, order, slack + 1)
     n_groups = int(groups.max()) + 1
