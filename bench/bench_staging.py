@@ -18,8 +18,10 @@ from __future__ import annotations
 
 import argparse
 import math
+import os
 import sys
 import time
+from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
 from pathlib import Path
 
 import numpy as np
@@ -119,7 +121,7 @@ def section(rows: list[dict], seconds: float) -> str:
         "## Staging",
         "",
         f"`bench/bench_staging.py`: {len(rows)} RWC pop dev songs × {', '.join(map(str, DANCERS))} dancers, "
-        f"seed 0, default 10 × 8 m stage ({seconds:.0f} s). Means over the songs; the worst song in brackets.",
+        f"seed 0, default 10 × 8 m stage ({seconds:.0f} s wall on a loaded machine). Means over the songs; the worst song in brackets.",
         "",
         "| measure | " + " | ".join(f"{n} dancers" for n in DANCERS) + " | target |",
         "|---|" + "---|" * len(DANCERS) + "---|",
@@ -164,29 +166,53 @@ def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--songs", type=int, default=50)
     ap.add_argument("--seed", type=int, default=0)
+    ap.add_argument("--jobs", type=int, default=1)
+    ap.add_argument(
+        "--budget-s",
+        type=float,
+        default=float(os.environ.get("GUNBU_BENCH_BUDGET_S", 0) or 0),
+        help="start no song after this many seconds (the section says how many were measured)",
+    )
     args = ap.parse_args(argv)
     if not (RWC / "midi").is_dir():
         print(f"## Staging\n\n_Skipped: the RWC dev songs are not at {RWC}._\n")
         return 0
     songs = sorted((RWC / "midi").glob("*.mid"))[: max(1, args.songs)]
     t0 = time.perf_counter()
+    deadline = t0 + args.budget_s if args.budget_s > 0 else math.inf
     rows = []
-    for s in songs:
-        try:
-            r = measure_song(s, args.seed)
-        except Exception as exc:  # noqa: BLE001 - a benchmark reports failures instead of stopping
-            log(f"staging: {s.stem} failed: {exc.__class__.__name__}: {exc}")
-            continue
-        rows.append(r)
-        g = r[7]
-        log(
-            f"staging: {s.stem} hidden {g['hidden_share']:.0%} centre {g['front_centre_dancers']} "
-            f"depth {g['depth_share']:.0%} staggered {g['staggered_share']:.0%} featured {g['featured_spans']} "
-            f"light {g['light_ratio_human']:.2f}/{g['light_ratio_own']:.2f}"
-        )
+    with ProcessPoolExecutor(max_workers=max(1, args.jobs)) as pool:
+        pending: dict = {}
+        todo = list(songs)
+        while todo or pending:
+            while todo and len(pending) < max(1, args.jobs) and time.perf_counter() < deadline:
+                s = todo.pop(0)
+                pending[pool.submit(measure_song, s, args.seed)] = s
+            if not pending:
+                break
+            done, _ = wait(list(pending), return_when=FIRST_COMPLETED)
+            for f in done:
+                s = pending.pop(f)
+                try:
+                    r = f.result()
+                except Exception as exc:  # noqa: BLE001 - a benchmark reports failures instead of stopping
+                    log(f"staging: {s.stem} failed: {exc.__class__.__name__}: {exc}")
+                    continue
+                rows.append(r)
+                _log_row(r)
+    rows.sort(key=lambda r: r["song"])
     if rows:
         print(section(rows, time.perf_counter() - t0))
     return 0
+
+
+def _log_row(r: dict) -> None:
+    g = r[7]
+    log(
+        f"staging: {r['song']} hidden {g['hidden_share']:.0%} centre {g['front_centre_dancers']} "
+        f"depth {g['depth_share']:.0%} staggered {g['staggered_share']:.0%} featured {g['featured_spans']} "
+        f"light {g['light_ratio_human']:.2f}/{g['light_ratio_own']:.2f}"
+    )
 
 
 if __name__ == "__main__":
