@@ -90,31 +90,41 @@ def _runs_through_stage(groups: list[list[int]], p: np.ndarray) -> str:
     return ""
 
 
+def _waves(ms: list[dict[str, Any]]) -> list[dict[int, int]]:
+    """The chains of one canon (its moves share a reason): dancer -> first entry, a new chain where a
+    dancer enters again."""
+    waves: list[dict[int, int]] = [{}]
+    for m in sorted(ms, key=lambda m: (m["start_count"], m["dancer"])):
+        k = int(m["dancer"]) - 1
+        if k in waves[-1]:
+            if any(int(m["start_count"]) < e for e in waves[-1].values()):
+                continue  # still inside the chain: a dancer repeating the phrase
+            waves.append({})
+        waves[-1][k] = int(m["start_count"])
+    return [w for w in waves if len(set(w.values())) > 1]
+
+
 def canon_report(doc: dict[str, Any]) -> list[dict[str, Any]]:
-    """One entry per canon (its moves share one reason): start, order, offset, the stage order it follows."""
+    """One entry per chain of every canon: start, order, offset, the stage order it follows."""
     groups: dict[str, list[dict[str, Any]]] = {}
     for m in doc["moves"]:
         if m["role"] == "canon":
             groups.setdefault(m["reason"], []).append(m)
     out = []
     for ms in groups.values():
-        first: dict[int, int] = {}
-        for m in sorted(ms, key=lambda m: (m["start_count"], m["dancer"])):
-            first.setdefault(int(m["dancer"]) - 1, int(m["start_count"]))
-        order = sorted(first, key=lambda k: (first[k], k))
-        starts = sorted(set(first.values()))
-        offset = float(np.min(np.diff(starts))) if len(starts) > 1 else 0.0
-        p = _places_at(doc, starts[0])
-        steps = [[k for k in order if first[k] == s0] for s0 in starts]
-        follows = _runs_through_stage(steps, p) if p is not None else ""
-        out.append(
-            {
-                "start_count": starts[0],
-                "order": [k + 1 for k in order],
-                "offset_counts": offset,
-                "stage_order": follows,
-            }
-        )
+        for first in _waves(ms):
+            order = sorted(first, key=lambda k: (first[k], k))
+            starts = sorted(set(first.values()))
+            p = _places_at(doc, starts[0])
+            steps = [[k for k in order if first[k] == s0] for s0 in starts]
+            out.append(
+                {
+                    "start_count": starts[0],
+                    "order": [k + 1 for k in order],
+                    "offset_counts": float(np.min(np.diff(starts))),
+                    "stage_order": _runs_through_stage(steps, p) if p is not None else "",
+                }
+            )
     return sorted(out, key=lambda r: r["start_count"])
 
 
