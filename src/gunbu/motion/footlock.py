@@ -4,8 +4,9 @@ Captured moves are cut from takes, put on the dancer's mark and joined to other 
 eases one pose into the next, and the mark holds the dancer where the formation wants them. Both
 would slide a planted foot. The lock is the standard clean-up of animation practice (Kovar, Schreiner
 and Gleicher, "Footskate cleanup for motion capture editing", SCA 2002): every stretch of frames in
-which a foot is planted keeps that foot where it was put down (its floor position at the first
-frame of the stretch), the hips come down where a leg could not reach (the leg keeps soft knees),
+which a foot is planted keeps that foot where it was put down; where the move (a join, the mark
+holding the dancer) carries it more than 8 cm from there, the foot steps to its new place (lifted a
+few centimetres) instead of sliding; the hips come down where a leg could not reach (the leg keeps soft knees),
 and the legs are solved again by two-bone IK with the knees turned as captured. When the foot lifts,
 it eases from where it stood back into the move's own path over a few frames, so nothing pops.
 
@@ -27,6 +28,9 @@ PLANTED_SOLE_M = 0.02
 MIN_FRAMES = 3
 # Frames over which a lifted foot eases from its planted place back into the move's own path.
 RELEASE_FRAMES = 6
+# A planted stretch whose foot moves further than this from its place (m) is a slide or a step along
+# the floor, danced as captured rather than held.
+MAX_SLIDE_M = 0.08
 # How much of the toes' direction the knee's bend direction takes (enough to bend a straight leg).
 POLE_TOES = 0.05
 
@@ -45,22 +49,57 @@ def runs(mask: np.ndarray, min_frames: int = MIN_FRAMES) -> list[tuple[int, int]
     return [(int(a), int(b)) for a, b in zip(edges[::2], edges[1::2], strict=True) if b - a >= min_frames]
 
 
-def _targets(ankle: np.ndarray, planted: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """Ankle targets (T, 3) for one foot and the weight (T,) of the lock in them."""
+def _ease(n: int) -> np.ndarray:
+    u = np.arange(1, n + 1) / (n + 1)
+    out: np.ndarray = u * u * (3.0 - 2.0 * u)
+    return out
+
+
+def segments(free: np.ndarray, radius: float) -> list[int]:
+    """Where a planted stretch's foot (free path (T, 2)) must be put down anew: the first frame, and
+    every frame whose foot has moved more than ``radius`` from where it was last put down."""
+    starts, anchor = [0], free[0]
+    for t in range(1, len(free)):
+        if float(np.hypot(*(free[t] - anchor))) > radius:
+            starts.append(t)
+            anchor = free[t]
+    return starts
+
+
+def _targets(ankle: np.ndarray, planted: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Ankle targets (T, 3) for one foot, the weight (T,) of the lock in them, and the frames (T,)
+    where the foot steps from one planted place to the next (lifted, so not planted)."""
     target = ankle.copy()
     weight = np.zeros(len(ankle))
+    stepping = np.zeros(len(ankle), dtype=bool)
     for a, b in runs(planted):
-        anchor = ankle[a, [0, 2]]
-        target[a:b, 0], target[a:b, 2] = anchor[0], anchor[1]
-        weight[a:b] = 1.0
-        # Released: ease from the planted place back into the move's own path.
+        free = ankle[a:b][:, [0, 2]]
+        cuts = [*segments(free, MAX_SLIDE_M), b - a]
+        for i, (s0, s1) in enumerate(zip(cuts[:-1], cuts[1:], strict=True)):
+            anchor = free[s0]
+            target[a + s0 : a + s1, 0], target[a + s0 : a + s1, 2] = anchor[0], anchor[1]
+            weight[a + s0 : a + s1] = 1.0
+            if i == 0:
+                continue
+            # The foot has been carried too far from its place (a join, the mark holding the
+            # dancer): it steps there — lifted, moved, put down — rather than sliding.
+            before = free[cuts[i - 1]]
+            r = min(RELEASE_FRAMES, max(1, (s1 - s0) // 2))
+            u = _ease(r)[:, None]
+            f = slice(a + s0, a + s0 + r)
+            target[f, 0] = (1.0 - u[:, 0]) * before[0] + u[:, 0] * anchor[0]
+            target[f, 2] = (1.0 - u[:, 0]) * before[1] + u[:, 0] * anchor[1]
+            lift = float(np.clip(0.45 * np.hypot(*(anchor - before)), 0.02, 0.08))
+            target[f, 1] += lift * np.sin(np.pi * np.arange(1, r + 1) / (r + 1))
+            stepping[f] = True
+        # Released: ease from the last planted place back into the move's own path.
+        last = free[cuts[-2]]
         r = min(RELEASE_FRAMES, len(ankle) - b)
         if r > 0:
-            u = (np.arange(1, r + 1) / (r + 1))[:, None]
-            s = u * u * (3.0 - 2.0 * u)
-            target[b : b + r, [0, 2]] = (1.0 - s) * anchor[None, :] + s * ankle[b : b + r][:, [0, 2]]
-            weight[b : b + r] = np.maximum(weight[b : b + r], 1.0 - s[:, 0])
-    return target, weight
+            u = _ease(r)[:, None]
+            target[b : b + r, [0, 2]] = (1.0 - u) * last[None, :] + u * ankle[b : b + r][:, [0, 2]]
+            weight[b : b + r] = np.maximum(weight[b : b + r], 1.0 - u[:, 0])
+    return target, weight, stepping
 
 
 def lock_feet(
@@ -79,13 +118,15 @@ def lock_feet(
         planted = by_height
     elif known is not None:
         planted = np.where(known[:, None], planted, by_height)
+    planted = np.array(planted, dtype=bool)
     targets = np.empty((len(root), 2, 3))
     weights = np.zeros((len(root), 2))
     feet: list[Rotation] = []
     poles = np.empty((len(root), 2, 3))
     for side, (upper, lower, foot, _toes) in enumerate(LEGS):
         j = skeleton.index(foot)
-        targets[:, side], weights[:, side] = _targets(pos[:, j], planted[:, side])
+        targets[:, side], weights[:, side], step = _targets(pos[:, j], planted[:, side])
+        planted[:, side] &= ~step
         feet.append(Rotation.from_matrix(glob[:, j]))
         # The knee bends as captured; a straight leg bends toward its toes (knee over toes).
         forward = glob[:, j, :, 2].copy()

@@ -161,7 +161,9 @@ def _travel_source(clip: Clip, displacement: np.ndarray) -> _Source:
     progress = (progress - progress[0]) / max(progress[-1] - progress[0], 1e-9)
     root = clip.root_pos.copy()
     root[:, [0, 2]] = rel - progress[:, None] * d
-    return _Source(np.asarray(clip.rotations, dtype=float), root, float(clip.counts), progress)
+    # The travel deformation has placed the steps' feet itself: the foot lock leaves them be.
+    no_lock = np.zeros((clip.n_frames, 2), dtype=bool)
+    return _Source(np.asarray(clip.rotations, dtype=float), root, float(clip.counts), progress, no_lock)
 
 
 class _Sources:
