@@ -20,19 +20,31 @@ def test_runs_finds_stretches():
     assert runs(np.array([0, 1, 1, 1, 0, 1, 0, 1, 1, 1, 1], bool)) == [(1, 4), (7, 11)]
 
 
-def test_a_planted_foot_stays_where_it_was_put_down():
+def _locked(drift_m: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     root, rot = _standing(40)
-    root[:, 0] = np.linspace(0.0, 0.2, 40)  # the whole body drifts 20 cm: both feet would slide
+    root[:, 0] = np.linspace(0.0, drift_m, 40)  # the whole body drifts: both feet would slide
     planted = np.zeros((40, 2), bool)
     planted[:30] = True
     new_root, new_rot, used = lock_feet(SKELETON, root, rot, planted, np.ones(40, bool))
     j = SKELETON.index("leftFoot")
-    before = SKELETON.fk(root, rot)[:, j]
-    after = SKELETON.fk(new_root, new_rot)[:, j]
-    assert np.ptp(before[:30, 0]) > 0.1
-    assert np.abs(after[:30, [0, 2]] - after[0, [0, 2]]).max() < 0.005  # held in place
+    return SKELETON.fk(root, rot)[:, j], SKELETON.fk(new_root, new_rot)[:, j], used
+
+
+def test_a_planted_foot_stays_where_it_was_put_down():
+    before, after, used = _locked(0.08)  # 5.9 cm of drift while planted: held
+    assert np.ptp(before[:30, 0]) > 0.05
+    assert np.abs(after[:30, [0, 2]] - after[0, [0, 2]]).max() < 0.005
     assert np.abs(after[-1] - before[-1]).max() < 0.01  # released back into the move's own path
     assert used[:30].all()
+
+
+def test_a_foot_carried_too_far_steps_instead_of_sliding():
+    before, after, used = _locked(0.3)  # 22 cm while planted: the foot must move
+    speed = np.linalg.norm(np.diff(after[:30, [0, 2]], axis=0), axis=1)
+    held = used[1:30, 0] & used[:29, 0]
+    assert held.sum() > 15 and speed[held].max() < 1e-3  # still while planted
+    assert (~used[:30, 0]).any()  # it stepped: lifted, so not planted then
+    assert after[:30, 1][~used[:30, 0]].max() > before[0, 1] + 0.01
 
 
 def test_inertialization_starts_at_the_previous_pose_and_ends_on_the_next_move():
