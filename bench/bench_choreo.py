@@ -68,7 +68,7 @@ def main() -> int:
         f"date {time.strftime('%Y-%m-%d %H:%M UTC', time.gmtime())}).",
         "",
     ]
-    library = Library.load_builtin()
+    library = Library.vocabulary()  # the default show's moves (the AIST++ library)
     if not RWC.is_dir():
         out.append(f"Skipped: {RWC} is absent.")
         print("\n".join(out))

@@ -113,7 +113,7 @@ def measure_song(song: str, dancers: int, seed: int, fps: int, via_folder: bool 
     try:
         t0 = time.perf_counter()
         music = analyze(path)
-        library = Library.load_builtin()
+        library = Library.vocabulary()  # the default show's moves (the AIST++ library)
         stage = Stage()
         out["seconds"]["analyze"] = time.perf_counter() - t0
         out["duration_s"] = music.duration_s

@@ -114,7 +114,7 @@ def run_steps(song: Path, folder: Path, timer: Timer) -> dict:
     from gunbu.stage import Stage
 
     music = timer("analyse the MIDI", "gunbu.music", analyze, song)
-    library = timer("load the move library", "gunbu.motion", Library.load_builtin)
+    library = timer("load the move library", "gunbu.motion", Library.vocabulary)
     plan = timer(
         "plan (moves, formations, transitions)",
         "gunbu.choreo",
@@ -271,9 +271,10 @@ def main() -> int:
         # best (the first run, with its one-time costs such as font loading, is reported beside it).
         runs = 1
         while runs < REPEATS and time_left() > 4.0 * first_wall + 30.0:
-            from gunbu.motion.library import _builtin
+            from gunbu.motion.library import _aist, _builtin, _vocabulary
 
-            _builtin.cache_clear()  # read the move library from its file again, as a new process would
+            for cache in (_builtin, _aist, _vocabulary):
+                cache.cache_clear()  # read the move library from its files again, as a new process would
             again = Timer()
             extra = tmp / f"again{runs}"
             extra.mkdir()
