@@ -139,7 +139,10 @@ def lock_feet(
     new_root = root.copy()
     new_root[f] = limit_hips_height(skeleton, root[f], Rotation.from_quat(rot[f, 0]), targets[f])
     new_rot = rot.copy()
-    new_rot[f] = solve_legs(
-        skeleton, new_root[f], rot[f], targets[f], [ft[f] for ft in feet], knee_poles=poles[f]
-    )
+    for side in (0, 1):  # each leg where its own foot is held (the other leg stays as danced)
+        g = np.flatnonzero(weights[:, side] > 0)
+        if len(g):
+            new_rot[g] = solve_legs(
+                skeleton, new_root[g], new_rot[g], targets[g], [ft[g] for ft in feet], poles[g], (side,)
+            )
     return new_root, new_rot, planted

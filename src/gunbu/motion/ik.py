@@ -78,19 +78,23 @@ def solve_legs(
     ankle_targets: np.ndarray,
     foot_global: list[Rotation],
     knee_poles: np.ndarray | None = None,
+    sides: tuple[int, ...] = (0, 1),
 ) -> np.ndarray:
     """Rotations with both legs solved so the ankles reach ``ankle_targets`` (T, 2, 3).
 
     ``foot_global`` gives each foot's orientation in stage space (left, right); the knee bends
     toward that foot's forward (+z) direction, or toward ``knee_poles`` (T, 2, 3) when given (a
     direction from the hip, e.g. the captured knee's, so motion capture keeps its knees' turn-in
-    and turn-out). Returns a new (T, J, 4) array.
+    and turn-out). Only the legs of ``sides`` (0 left, 1 right) are solved. Returns a new (T, J, 4)
+    array.
     """
     rot = np.array(rotations, dtype=float, copy=True)
     n_frames = len(root_pos)
     thigh_len, shin_len = leg_lengths(skeleton)
     hips_rot = Rotation.from_quat(rot[:, 0])
     for side, (upper, lower, foot, _toes) in enumerate(LEGS):
+        if side not in sides:
+            continue
         iu, il, iff = skeleton.index(upper), skeleton.index(lower), skeleton.index(foot)
         hip = root_pos + hips_rot.apply(np.tile(skeleton.offsets_m[iu], (n_frames, 1)))
         to_target = ankle_targets[:, side] - hip
