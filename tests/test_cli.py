@@ -177,6 +177,8 @@ def test_bad_stage_option_is_a_one_line_error(tmp_path: Path) -> None:
         ["--audio", "notes.txt"],
         ["--audio", "missing.mp3"],
         ["--library", "no_such_library"],
+        ["--style", "polka"],
+        ["--style", "pop,tango"],
         ["--midi", "missing.mid"],
         ["--stage", "1000x1000"],
         ["--stage", "0.5x8"],
