@@ -8,7 +8,6 @@ import numpy as np
 
 from gunbu.formats import is_audio
 from gunbu.music.accents import find_accents
-from gunbu.music.audio import analyze_audio, analyze_audio_with_midi
 from gunbu.music.bounds import eight_starts, sections_from_bounds
 from gunbu.music.features import CountFeatures, count_features, pool, unit_matrix
 from gunbu.music.grid import build_grid
@@ -99,6 +98,8 @@ def analyze(path: str | Path) -> MusicAnalysis:
     """Analyse a MIDI song: count grid, eights, sections, accents, repetitions and intensity."""
     p = Path(path)
     if is_audio(p):
+        from gunbu.music.audio import analyze_audio  # a MIDI song does not load the audio front end
+
         return analyze_audio(p)  # issue 10: the audio front end
     score = load_midi(p)
     first_s = float(score.onset_s.min())
@@ -137,4 +138,6 @@ def analyze(path: str | Path) -> MusicAnalysis:
 
 def analyze_with_midi(audio_path: str | Path, midi_path: str | Path) -> MusicAnalysis:
     """An audio recording with the MIDI of the same song: MIDI features on the recording's clock."""
+    from gunbu.music.audio import analyze_audio_with_midi
+
     return analyze_audio_with_midi(audio_path, analyze(midi_path))
