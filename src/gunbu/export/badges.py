@@ -6,6 +6,7 @@ bundled DejaVu Sans Bold, which is identical on every machine: the PNG bytes are
 
 from __future__ import annotations
 
+import importlib.util
 import io
 from functools import lru_cache
 from pathlib import Path
@@ -18,11 +19,16 @@ _SUPERSAMPLE = 4
 
 @lru_cache(maxsize=1)
 def _font_path() -> Path:
-    import matplotlib  # 0.5 s to import: only to find its font, when a GLB is written
+    # The package's folder, found without importing matplotlib (half a second; issue 16).
+    spec = importlib.util.find_spec("matplotlib")
+    if spec is None or not spec.submodule_search_locations:
+        raise ModuleNotFoundError("matplotlib (for its DejaVu font) is not installed")
+    return (
+        Path(list(spec.submodule_search_locations)[0]) / "mpl-data" / "fonts" / "ttf" / "DejaVuSans-Bold.ttf"
+    )
 
-    return Path(matplotlib.get_data_path()) / "fonts" / "ttf" / "DejaVuSans-Bold.ttf"
 
-
+@lru_cache(maxsize=256)  # the same dancers' badges again in the next show of a batch worker
 def badge_png(label: str, color: str, size_px: int = 128) -> bytes:
     """PNG bytes (RGBA, transparent outside the disc) of ``label`` on a white disc ringed in ``color``."""
     big = size_px * _SUPERSAMPLE
