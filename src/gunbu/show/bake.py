@@ -350,12 +350,17 @@ def bake(plan: Plan, library: Library, fps: int = 30) -> BakedShow:
     frame_counts = np.array([music.s_to_count(float(t)) for t in times])
     base_xz = np.stack([np.asarray(plan.positions(float(c)), dtype=float) for c in frame_counts])  # (F, N, 2)
     sources = _Sources(library, music.tempo_bpm, fps)
-    roots, rots, marks, joints = [], [], [], []
+    roots, marks = [], []
+    rots: np.ndarray | None = None  # (N, F, J, 4), filled dancer by dancer: no second copy (issue 16)
     for k in range(plan.n_dancers):
         root, rot, mark = _bake_dancer(plan, k, sources, frame_counts, base_xz)
+        if rots is None:
+            rots = np.empty((plan.n_dancers, *rot.shape), dtype=rot.dtype)
+        rots[k] = rot
+        del rot
         roots.append(root)
-        rots.append(rot)
         marks.append(mark)
+    assert rots is not None  # a plan has at least one dancer
     root_all = np.stack(roots)
     stage = plan.stage
     radius = float(stage.body_radius_m)
@@ -365,6 +370,7 @@ def bake(plan: Plan, library: Library, fps: int = 30) -> BakedShow:
     keep_on_stage(root_all, mark_all, stage.width_m / 2, stage.depth_m / 2, radius, half_count)
     keep_bodies_apart(root_all, mark_all, 2.0 * radius + 0.1, smooth_frames=half_count)
     roots = []
+    joints_all: np.ndarray | None = None  # (N, F, J, 3), filled in place like the rotations
     for k in range(plan.n_dancers):
         root, rot = root_all[k], rots[k]
         pos, lowest = joint_positions_and_soles(SKELETON, root, rot)
@@ -372,14 +378,17 @@ def bake(plan: Plan, library: Library, fps: int = 30) -> BakedShow:
         root[:, 1] += lift
         pos[..., 1] += lift[:, None]
         roots.append(root)
-        joints.append(pos)
-    joints_all = np.stack(joints)
+        if joints_all is None:
+            joints_all = np.empty((plan.n_dancers, *pos.shape), dtype=pos.dtype)
+        joints_all[k] = pos
+        del pos
+    assert joints_all is not None
     energy = energy_per_count(joints_all, fps, frame_counts, music.n_counts)
     baked = BakedShow(
         fps=fps,
         times_s=times,
         root_pos=np.stack(roots),
-        rotations=np.stack(rots),
+        rotations=rots,
         energy_per_count=energy,
         frame_counts=frame_counts,
     )
