@@ -24,6 +24,7 @@ import shutil
 import subprocess
 import sys
 import threading
+import time
 from collections.abc import Iterator
 from pathlib import Path
 from typing import Any
@@ -171,10 +172,16 @@ class MidiRender:
     def cancel(self) -> None:
         """Stop the synthesiser and the encoder (a failed or interrupted run)."""
         self._stop.set()
+        deadline = time.monotonic() + 30.0
+        while self._thread.is_alive() and time.monotonic() < deadline:
+            proc = self._proc  # the thread may start FluidSynth after the first look
+            if proc is not None and proc.poll() is None:
+                proc.kill()
+            self._thread.join(timeout=0.1)
         proc = self._proc
         if proc is not None and proc.poll() is None:
             proc.kill()
-        self._thread.join(timeout=10)
+            proc.wait(timeout=10)
         self.out.unlink(missing_ok=True)
 
     def _run(self) -> None:
@@ -240,7 +247,7 @@ def _float_blocks(stream: Any, channels: int) -> Iterator[np.ndarray]:
     size = BLOCK_FRAMES * channels * 4
     rest = b""
     while True:
-        chunk = stream.read(size)
+        chunk = stream.read1(size)  # what the pipe has: a stop is seen without waiting for a full block
         if not chunk:
             break
         data = rest + chunk
