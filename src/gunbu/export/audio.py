@@ -56,9 +56,9 @@ SOUNDFONT_NAMES = (
 )
 SAMPLE_RATE_HZ = 44100
 CHANNELS = 2
-# FluidSynth's master gain for the first (streamed) render: RWC-MDB-P-2001 No. 4 peaks at -2.9 dBFS
-# with it on TimGM6mb, the demo songs lower.
-STREAM_GAIN = 0.35
+# FluidSynth's master gain for the first (streamed) render: RWC-MDB-P-2001 No. 4 peaks between -4.3
+# and -0.5 dBFS with it on TimGM6mb (runs differ), the demo songs lower.
+STREAM_GAIN = 0.3
 PEAK_DBFS = -1.0  # a second render puts the peak here
 ACCEPT_DBFS = -12.0  # a streamed render peaking between this and 0 dBFS is kept as it is
 MP3_KBPS = 160
@@ -247,7 +247,7 @@ def _float_blocks(stream: Any, channels: int) -> Iterator[np.ndarray]:
     size = BLOCK_FRAMES * channels * 4
     rest = b""
     while True:
-        chunk = stream.read1(size)  # what the pipe has: a stop is seen without waiting for a full block
+        chunk = stream.read(size)  # whole blocks: small reads made the encoding thread twice as costly
         if not chunk:
             break
         data = rest + chunk
