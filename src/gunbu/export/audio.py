@@ -24,6 +24,7 @@ import shutil
 import subprocess
 import sys
 import threading
+import time
 from collections.abc import Iterator
 from pathlib import Path
 from typing import Any
@@ -55,9 +56,9 @@ SOUNDFONT_NAMES = (
 )
 SAMPLE_RATE_HZ = 44100
 CHANNELS = 2
-# FluidSynth's master gain for the first (streamed) render: RWC-MDB-P-2001 No. 4 peaks at -2.9 dBFS
-# with it on TimGM6mb, the demo songs lower.
-STREAM_GAIN = 0.35
+# FluidSynth's master gain for the first (streamed) render: RWC-MDB-P-2001 No. 4 peaks between -4.3
+# and -0.5 dBFS with it on TimGM6mb (runs differ), the demo songs lower.
+STREAM_GAIN = 0.3
 PEAK_DBFS = -1.0  # a second render puts the peak here
 ACCEPT_DBFS = -12.0  # a streamed render peaking between this and 0 dBFS is kept as it is
 MP3_KBPS = 160
@@ -171,10 +172,16 @@ class MidiRender:
     def cancel(self) -> None:
         """Stop the synthesiser and the encoder (a failed or interrupted run)."""
         self._stop.set()
+        deadline = time.monotonic() + 30.0
+        while self._thread.is_alive() and time.monotonic() < deadline:
+            proc = self._proc  # the thread may start FluidSynth after the first look
+            if proc is not None and proc.poll() is None:
+                proc.kill()
+            self._thread.join(timeout=0.1)
         proc = self._proc
         if proc is not None and proc.poll() is None:
             proc.kill()
-        self._thread.join(timeout=10)
+            proc.wait(timeout=10)
         self.out.unlink(missing_ok=True)
 
     def _run(self) -> None:
@@ -240,7 +247,7 @@ def _float_blocks(stream: Any, channels: int) -> Iterator[np.ndarray]:
     size = BLOCK_FRAMES * channels * 4
     rest = b""
     while True:
-        chunk = stream.read(size)
+        chunk = stream.read(size)  # whole blocks: small reads made the encoding thread twice as costly
         if not chunk:
             break
         data = rest + chunk
