@@ -28,16 +28,22 @@ def test_output_folder_has_every_file_of_the_contract(paper1_show: Path) -> None
     for name in ("show.json", "scene.glb", "show.html", "formations.pdf", "formations.png"):
         assert (paper1_show / name).is_file(), name
     dancers = sorted(p.name for p in (paper1_show / "dancers").iterdir())
-    assert dancers == sorted(
-        [f"{k:02d}.bvh" for k in range(1, 6)]
-        + [f"{k:02d}.vmd" for k in range(1, 6)]
-        + [f"{k:02d}.vrma" for k in range(1, 6)]
-        + ["README.txt"]
-    )
-    for name in ("camera.vmd", "lights.csv", "lights.qxw"):
+    assert dancers == [f"{k:02d}.bvh" for k in range(1, 6)]  # the other tools' files only on request
+    for name in ("lights.csv", "lights.qxw"):
         assert (paper1_show / name).is_file(), name
+    assert not (paper1_show / "camera.vmd").exists()
     files = read_show_json(paper1_show / "show.json")["files"]
-    assert files["mmd_camera"] == "camera.vmd" and files["lights_qlc"] == "lights.qxw"
+    assert files["lights_qlc"] == "lights.qxw" and "mmd_camera" not in files
+
+
+def test_export_adds_the_mmd_and_vrma_files(paper1: Path, tmp_path: Path) -> None:
+    from dataclasses import replace
+
+    out = generate(paper1, tmp_path / "x", replace(FAST, dancers=2, exports=("mmd", "vrma")))
+    dancers = sorted(p.name for p in (out / "dancers").iterdir())
+    assert dancers == ["01.bvh", "01.vmd", "01.vrma", "02.bvh", "02.vmd", "02.vrma", "README.txt"]
+    assert (out / "camera.vmd").stat().st_size > 0
+    assert read_show_json(out / "show.json")["files"]["mmd_camera"] == "camera.vmd"
 
 
 def test_show_json_is_valid_and_describes_the_dancers(paper1_show: Path) -> None:

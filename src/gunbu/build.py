@@ -164,8 +164,9 @@ def _build(
         files["audio"] = audio_path.name
     progress.step("audio: " + (audio_path.name if audio_path else "none (the viewer plays silently)"))
 
-    _write_scene(plan, baked, lights, folder, files)
-    progress.step("wrote scene.glb and dancers/*.bvh, *.vmd, *.vrma and camera.vmd")
+    _write_scene(plan, baked, lights, folder, files, opts.exports)
+    extra = {"mmd": ", dancers/*.vmd and camera.vmd", "vrma": ", dancers/*.vrma"}
+    progress.step("wrote scene.glb, dancers/*.bvh" + "".join(extra[k] for k in opts.exports))
 
     sheet.finish()
     files["formations"] = "formations.pdf"
@@ -204,15 +205,24 @@ def _audio(song: Path, folder: Path, opts: ShowOptions) -> Path | None:
 
 
 def _write_scene(
-    plan: Plan, baked: BakedShow, lights: list[LightTrack], folder: Path, files: dict[str, str]
+    plan: Plan,
+    baked: BakedShow,
+    lights: list[LightTrack],
+    folder: Path,
+    files: dict[str, str],
+    exports: tuple[str, ...] = (),
 ) -> None:
     write_glb(baked, plan, lights, folder / "scene.glb")
     files["scene"] = "scene.glb"
-    (folder / "dancers").mkdir()
+    dancers = folder / "dancers"
+    dancers.mkdir()
     for k in range(plan.n_dancers):
-        write_dancer_bvh(baked, k, folder / "dancers" / f"{k + 1:02d}.bvh")
-        write_dancer_vmd(baked, k, folder / "dancers" / f"{k + 1:02d}.vmd")
-        write_vrma(baked, k, folder / "dancers" / f"{k + 1:02d}.vrma")
-    write_mmd_readme(folder / "dancers")
+        write_dancer_bvh(baked, k, dancers / f"{k + 1:02d}.bvh")
+        if "mmd" in exports:
+            write_dancer_vmd(baked, k, dancers / f"{k + 1:02d}.vmd")
+        if "vrma" in exports:
+            write_vrma(baked, k, dancers / f"{k + 1:02d}.vrma")
     files["dancers"] = "dancers/"
-    files["mmd_camera"] = write_camera_vmd(baked, folder / "camera.vmd").name
+    if "mmd" in exports:
+        write_mmd_readme(dancers)
+        files["mmd_camera"] = write_camera_vmd(baked, folder / "camera.vmd").name

@@ -101,6 +101,12 @@ def _add_show_options(p: argparse.ArgumentParser) -> None:
     p.add_argument("--seed", type=_seed, default=0, help="random seed; same seed, same show (default 0)")
     p.add_argument("--out", type=_folder, metavar="DIR", help="output folder (default out/<song name>/)")
     p.add_argument("--fps", type=_fps, default=30, help="animation frames per second (default 30)")
+    p.add_argument(
+        "--export",
+        metavar="KIND,…",
+        help="also write mmd (dancers/NN.vmd + camera.vmd for MikuMikuDance) and/or vrma "
+        "(dancers/NN.vrma, VRM Animation); all for both",
+    )
     p.add_argument("--lights", choices=("on", "off"), default="on", help="stage lighting (default on)")
     p.add_argument(
         "--library",
@@ -355,6 +361,7 @@ def _analyze(args: argparse.Namespace, progress: Progress) -> None:
 def _generate(args: argparse.Namespace, progress: Progress) -> None:
     """``gunbu generate SONG …`` and ``gunbu demo …``."""
     from gunbu.export.characters import parse_characters
+    from gunbu.options import parse_exports
     from gunbu.pipeline import ShowOptions, generate, generate_demo
 
     characters = parse_characters(args.character, args.characters)
@@ -378,6 +385,7 @@ def _generate(args: argparse.Namespace, progress: Progress) -> None:
         characters=characters,
         names=tuple(n.strip() for n in args.names.split(",")) if args.names else (),
         edits=args.edits,
+        exports=parse_exports(args.export),
     )
     if args.command == "demo":
         out = generate_demo(args.song, args.out, opts, progress)

@@ -33,6 +33,25 @@ class ShowOptions:
     characters: tuple[Path, ...] = ()  # VRM models the viewer dresses the dancers in (export.characters)
     names: tuple[str, ...] = ()  # dancers' names for the viewer's tags (show.json dancers[].name)
     edits: Path | None = None  # a gunbu.edits/1 file: the user's pins (gunbu.edits)
+    exports: tuple[str, ...] = ()  # extra per-dancer files asked for with --export (EXPORTS)
+
+
+# The per-dancer files for other tools that a show writes only on request (--export): each takes
+# seconds per dancer (key reduction, a second glTF), more than the rest of the show together.
+EXPORTS = {"mmd": "dancers/NN.vmd, camera.vmd", "vrma": "dancers/NN.vrma"}
+
+
+def parse_exports(text: str | None) -> tuple[str, ...]:
+    """``--export mmd,vrma`` (or ``all``) as the sorted tuple of kinds; one-line error otherwise."""
+    if not text:
+        return ()
+    kinds = {k.strip().lower() for k in text.split(",") if k.strip()}
+    if "all" in kinds:
+        kinds = (kinds - {"all"}) | set(EXPORTS)
+    bad = sorted(kinds - set(EXPORTS))
+    if bad or not kinds:
+        raise InputError(f"--export {text}: give {', '.join(EXPORTS)} or all, separated by commas")
+    return tuple(sorted(kinds))
 
 
 MAX_SEED = 2**32 - 1  # the planner's random streams take the seed modulo 2**32 (choreo/seeding.py)

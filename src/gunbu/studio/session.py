@@ -191,7 +191,7 @@ def open_session(folder: Path, edits_path: Path | None, song: Path | None = None
         min_spacing_m=float(st["min_spacing_m"]),
         body_radius_m=float(st["body_radius_m"]),
     )
-    library = Library.load_builtin()
+    library = Library.vocabulary()  # what generate dances by default (aist, style auto)
     library.move_graph()  # built once here, not on the first re-plan
     music = MusicAnalysis.from_dict(show["music"])
     if song is not None:
