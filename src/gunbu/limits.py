@@ -8,13 +8,12 @@ when a recording is checked), so the checks of a run cost a fraction of a second
 
 from __future__ import annotations
 
+import math
 import os
 import sys
 from collections.abc import Iterator
 from contextlib import contextmanager
 from pathlib import Path
-
-import numpy as np
 
 from gunbu.errors import InputError
 
@@ -71,7 +70,7 @@ def recording_seconds(path: Path, what: str) -> float:
         if frames <= 0 or rate <= 0:
             raise InputError(f"{what}: the audio file holds no samples")
         seconds = frames / rate
-    if not np.isfinite(seconds) or seconds <= 0:
+    if not math.isfinite(seconds) or seconds <= 0:
         raise InputError(f"{what}: the audio file holds no samples")
     if seconds > MAX_SONG_S:
         raise too_long(what, seconds)
@@ -109,6 +108,7 @@ def check_recording(path: Path, what: str) -> float:
     """A recording given with --audio, checked as the SONG path checks one: the header's length
     first, then its samples in blocks (length, silence, NaN) without holding them. Returns seconds."""
     seconds = recording_seconds(path, what)
+    import numpy as np  # only when a recording is checked: 'gunbu --help' loads no numpy
     import soundfile as sf
 
     try:

@@ -38,15 +38,15 @@ def _partners(p: np.ndarray) -> dict[int, int] | None:
 
 def _eight_slots(tl: Timeline, k: int, a: int, b: int) -> list[MoveSlot] | None:
     """Dancer k's slots in [a, b) when they lie wholly inside it and are free to change (no travel,
-    accent or canon)."""
+    accent, canon or pinned move)."""
     own = sorted(
         (s for s in tl.slots if s.dancer == k and s.start_count < b and s.end_count > a),
         key=lambda s: s.start_count,
     )
     if not own or own[0].start_count < a or own[-1].end_count > b:
         return None
-    if any(s.role in ("travel", "accent", "canon") for s in own):
-        return None
+    if any(s.role in ("travel", "accent", "canon") or s.reason.startswith("pinned by") for s in own):
+        return None  # the user's pins (gunbu.choreo.pins) are kept as they were asked
     return own
 
 

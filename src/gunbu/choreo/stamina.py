@@ -17,7 +17,7 @@ import numpy as np
 
 from gunbu.choreo.context import PlanContext
 from gunbu.choreo.keymotions import MoveInfo, hit_offset
-from gunbu.choreo.model import Decision, TransitionSpan
+from gunbu.choreo.model import Decision, MoveSlot, TransitionSpan
 from gunbu.choreo.rules import StaminaRules
 from gunbu.choreo.timeline import Timeline
 from gunbu.motion import MoveGraph
@@ -67,7 +67,7 @@ class _Swapper:
 
     def __init__(self, graph: MoveGraph, info: dict[str, MoveInfo]) -> None:
         self.graph, self.info = graph, info
-        self.cache: dict[tuple[str, str], str | None] = {}
+        self.cache: dict[tuple[str, ...], str | None] = {}
         ok = [
             i
             for i, n in enumerate(graph.names)
@@ -80,19 +80,31 @@ class _Swapper:
         self.cand = np.array(ok, dtype=int)
 
     def swap(
-        self, name: str, purpose: str, max_energy: float, target: float, keep_hit: bool = False
+        self,
+        name: str,
+        purpose: str,
+        max_energy: float,
+        target: float,
+        keep_hit: bool = False,
+        avoid: tuple[str, ...] = (),
     ) -> str | None:
-        key = (name, purpose)
+        """``avoid``: the moves danced just before and after, so a swap makes no run of one move
+        (dancers in unison have the same neighbours and still swap alike)."""
+        key = (name, purpose, *sorted(avoid))
         if key not in self.cache:
-            self.cache[key] = self._best(name, max_energy, target, keep_hit)
+            self.cache[key] = self._best(name, max_energy, target, keep_hit, avoid)
         return self.cache[key]
 
-    def _best(self, name: str, max_energy: float, target: float, keep_hit: bool) -> str | None:
+    def _best(
+        self, name: str, max_energy: float, target: float, keep_hit: bool, avoid: tuple[str, ...]
+    ) -> str | None:
         g = self.graph
         if name not in g.index or not len(self.cand):
             return None
         i = g.index[name]
         ok = (g.counts[self.cand] == g.counts[i]) & (g.energy[self.cand] <= max_energy + 1e-9)
+        if avoid:
+            ok &= np.array([g.names[j] not in avoid for j in self.cand])
         if keep_hit:
             # A key motion's swap hits where it did: the accent stays met.
             offset = hit_offset(self.info[name])
@@ -161,6 +173,25 @@ def _walk_instead(
     return out[:1]
 
 
+def _is_hook(s: MoveSlot) -> bool:
+    """A returning hook's move (gunbu.choreo.hooks): repeated move for move, as --explain says."""
+    return " returns: as at counts " in s.reason
+
+
+def _neighbours(tl: Timeline, i: int) -> tuple[str, ...]:
+    """The moves dancer of slot ``i`` dances right before and right after it."""
+    s = tl.slots[i]
+    return tuple(
+        sorted(
+            {
+                o.move
+                for o in tl.slots
+                if o.dancer == s.dancer and (o.end_count == s.start_count or o.start_count == s.end_count)
+            }
+        )
+    )
+
+
 def _slots_of(tl: Timeline, k: int) -> list[int]:
     return sorted((i for i, s in enumerate(tl.slots) if s.dancer == k), key=lambda i: tl.slots[i].start_count)
 
@@ -196,7 +227,10 @@ def _jump_budget(
         options = [
             i
             for i in idx
-            if tl.slots[i].start_count < w1 and tl.slots[i].end_count > w0 and is_jump(info[tl.slots[i].move])
+            if tl.slots[i].start_count < w1
+            and tl.slots[i].end_count > w0
+            and is_jump(info[tl.slots[i].move])
+            and not _is_hook(tl.slots[i])
         ]
         new = None
 
@@ -222,7 +256,9 @@ def _jump_budget(
                     break
                 continue
             key = tl.slots[i].role != "fill"
-            new = swapper.swap(m.name, "jump_key" if key else "jump", 1.0, m.energy, keep_hit=key)
+            new = swapper.swap(
+                m.name, "jump_key" if key else "jump", 1.0, m.energy, keep_hit=key, avoid=_neighbours(tl, i)
+            )
             if new is not None:
                 out.append(_swap(tl, i, new, why))
                 break
@@ -241,11 +277,11 @@ def _breaths(tl: Timeline, k: int, swapper: _Swapper, sr: StaminaRules) -> list[
     for c in hard_runs(energy, sr.hard_energy, sr.hard_run_counts):
         for i in idx:
             s = tl.slots[i]
-            if not (s.start_count <= c < s.end_count) or s.role != "fill":
+            if not (s.start_count <= c < s.end_count) or s.role != "fill" or _is_hook(s):
                 continue
             if info[s.move].energy <= sr.breath_energy:
                 break
-            new = swapper.swap(s.move, "breath", sr.breath_energy, sr.breath_energy)
+            new = swapper.swap(s.move, "breath", sr.breath_energy, sr.breath_energy, avoid=_neighbours(tl, i))
             if new is not None:
                 why = (
                     f"stamina: a breath after {sr.hard_run_counts} hard counts (energy ≥ "
