@@ -45,6 +45,8 @@ def test_generate_with_edits_records_the_pins_byte_identically(song: Path, tmp_p
             "--dancers",
             "5",
             "--no-audio",
+            "--library",
+            "keyframed",  # the pinned move is one of the keyframed library's
             "--edits",
             str(edits),
             "--out",

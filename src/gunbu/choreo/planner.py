@@ -79,9 +79,13 @@ def plan(
     decisions += place_key_motions(tl, designs, fp.spans, fp.transitions, ctx)
     returns = hook_sources(designs, rules)
     fill_timeline(tl, designs, graph, ctx, skip=set(returns))  # step 5
-    decisions += repeat_hooks(tl, designs, returns, graph, ctx)
     transitions = list(fp.transitions)
-    decisions += keep_stamina(tl, graph, ctx, transitions)  # Gunbu: jump budget and breaths (issue 18 item 4)
+    # Gunbu: jump budget and breaths (issue 18 item 4), first before the hooks copy their first time,
+    # then for what the returns filled, leaving each hook's first time as its returns repeat it.
+    decisions += keep_stamina(tl, graph, ctx, transitions)
+    decisions += repeat_hooks(tl, designs, returns, graph, ctx)
+    sources = tuple(sorted({(designs[j].start_count, designs[j].end_count) for j in returns.values()}))
+    decisions += keep_stamina(tl, graph, ctx, transitions, keep=sources)
     decisions += mirrored_halves(tl, fp.spans, ctx)  # Gunbu's group device
     decisions.sort(key=lambda x: (x.start_count, x.end_count, x.rule))
     return Plan(

@@ -65,8 +65,10 @@ def hard_runs(energy: np.ndarray, hard: float, run: int) -> list[int]:
 class _Swapper:
     """The same-count replacement of a move, cached by (move, purpose) so every dancer swaps alike."""
 
-    def __init__(self, graph: MoveGraph, info: dict[str, MoveInfo]) -> None:
-        self.graph, self.info = graph, info
+    def __init__(
+        self, graph: MoveGraph, info: dict[str, MoveInfo], keep: tuple[tuple[int, int], ...] = ()
+    ) -> None:
+        self.graph, self.info, self.keep = graph, info, keep
         self.cache: dict[tuple[str, ...], str | None] = {}
         ok = [
             i
@@ -122,13 +124,18 @@ class _Swapper:
 
 
 def keep_stamina(
-    tl: Timeline, graph: MoveGraph, ctx: PlanContext, transitions: list[TransitionSpan]
+    tl: Timeline,
+    graph: MoveGraph,
+    ctx: PlanContext,
+    transitions: list[TransitionSpan],
+    keep: tuple[tuple[int, int], ...] = (),
 ) -> list[Decision]:
     """Swap filled moves until every dancer keeps the jump budget and takes a breath after a hard run;
     where only a jumping travel is left over the budget, everybody walks it instead (``transitions``
-    is updated)."""
+    is updated). Moves inside the count spans ``keep`` (a hook's first time, which its returns copy)
+    stay as they are."""
     sr, info = ctx.rules.stamina, ctx.moves
-    swapper = _Swapper(graph, info)
+    swapper = _Swapper(graph, info, keep)
     decisions: list[Decision] = []
     for k in range(tl.n):
         decisions += _jump_budget(tl, k, swapper, sr, transitions)
@@ -173,9 +180,12 @@ def _walk_instead(
     return out[:1]
 
 
-def _is_hook(s: MoveSlot) -> bool:
-    """A returning hook's move (gunbu.choreo.hooks): repeated move for move, as --explain says."""
-    return " returns: as at counts " in s.reason
+def _is_hook(s: MoveSlot, keep: tuple[tuple[int, int], ...] = ()) -> bool:
+    """A returning hook's move (gunbu.choreo.hooks) or one of its first time (``keep``): repeated move
+    for move, as --explain says."""
+    return " returns: as at counts " in s.reason or any(
+        s.start_count < b and a < s.end_count for a, b in keep
+    )
 
 
 def _neighbours(tl: Timeline, i: int) -> tuple[str, ...]:
@@ -230,7 +240,7 @@ def _jump_budget(
             if tl.slots[i].start_count < w1
             and tl.slots[i].end_count > w0
             and is_jump(info[tl.slots[i].move])
-            and not _is_hook(tl.slots[i])
+            and not _is_hook(tl.slots[i], swapper.keep)
         ]
         new = None
 
@@ -277,7 +287,7 @@ def _breaths(tl: Timeline, k: int, swapper: _Swapper, sr: StaminaRules) -> list[
     for c in hard_runs(energy, sr.hard_energy, sr.hard_run_counts):
         for i in idx:
             s = tl.slots[i]
-            if not (s.start_count <= c < s.end_count) or s.role != "fill" or _is_hook(s):
+            if not (s.start_count <= c < s.end_count) or s.role != "fill" or _is_hook(s, swapper.keep):
                 continue
             if info[s.move].energy <= sr.breath_energy:
                 break
