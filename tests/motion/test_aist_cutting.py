@@ -8,14 +8,10 @@ import numpy as np
 from scipy.spatial.transform import Rotation
 
 from gunbu.motion import aistpp
-from gunbu.motion.aist_library import (
-    basic_cycle_counts,
-    cut_advanced,
-    cut_basic,
-    merge_duplicates,
-    move_name,
-    prepare_motion,
-)
+from gunbu.motion.aist_cuts import basic_cycle_counts, cut_advanced, cut_basic
+from gunbu.motion.aist_duplicates import merge_duplicates
+from gunbu.motion.aist_prepare import prepare_motion
+from gunbu.motion.aist_tags import move_name
 from gunbu.motion.skeleton import SKELETON
 
 FPS = 30.0
