@@ -12,13 +12,9 @@ from scipy.spatial.transform import Rotation
 from gunbu.errors import DataError
 from gunbu.motion.clip import MoveTags
 from gunbu.motion.library import Library
-from gunbu.motion.movestore import (
-    StoredMove,
-    dequantise_rotations,
-    quantise_rotations,
-    read_store,
-    write_store,
-)
+from gunbu.motion.movestore import read_store, write_store
+from gunbu.motion.movestore_layout import dequantise_rotations, quantise_rotations
+from gunbu.motion.movestore_table import StoredMove
 from gunbu.motion.skeleton import SKELETON
 
 

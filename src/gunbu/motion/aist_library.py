@@ -40,7 +40,7 @@ from gunbu.motion.aist_duplicates import merge_duplicates, move_features
 from gunbu.motion.aist_prepare import FPS, Prepared, prepare
 from gunbu.motion.aist_tags import move_name, move_tags_and_info
 from gunbu.motion.clip import MoveTags
-from gunbu.motion.movestore import StoredMove
+from gunbu.motion.movestore_table import StoredMove
 from gunbu.motion.skeleton import SKELETON, Skeleton
 
 # A move whose planted frames skate more often than this is dropped (the IK could not hold the foot).

@@ -20,7 +20,7 @@ from gunbu.motion.clip import Clip, MoveTags
 from gunbu.motion.graph import MoveGraph
 
 if TYPE_CHECKING:
-    from gunbu.motion.movestore import MoveStore
+    from gunbu.motion.movestore_table import MoveStore
 
 
 # The built-in libraries by name (Library.load): the authored keyframed moves and the motion-captured
