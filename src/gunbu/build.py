@@ -27,7 +27,7 @@ from gunbu.formats import is_audio
 from gunbu.lighting import LightTrack, design_lights, export_cues
 from gunbu.lighting.qxw import export_qxw
 from gunbu.motion import Library
-from gunbu.music import analyze, analyze_with_midi
+from gunbu.music import MusicAnalysis, analyze, analyze_with_midi
 from gunbu.options import ShowOptions, check_song_path
 from gunbu.progress import Progress
 from gunbu.show import BakedShow, bake, build_document, write_show_json
@@ -114,18 +114,7 @@ def _build(
     song: Path, folder: Path, opts: ShowOptions, progress: Progress, audio: MidiRender | None
 ) -> list[str]:
     progress.start(8)
-    music = analyze_with_midi(song, opts.midi) if is_audio(song) and opts.midi is not None else analyze(song)
-    progress.step(
-        f"analysed {song.name}: {music.tempo_bpm:.0f} BPM, {len(music.sections)} sections, "
-        f"{len(music.accents)} accents"
-    )
-    progress.detail(
-        f"{music.n_counts} counts, {len(music.eights)} eights: " + " ".join(s.label for s in music.sections)
-    )
-    note = missing_font_note(music.title or song.stem)  # the sheets' title in a script without a font
-    if note:
-        progress.info(note)
-
+    music = _analysed(song, opts, progress)
     library = Library.vocabulary(opts.library)
     if opts.library_dir is not None:
         library = library.merged(Library.from_dir(opts.library_dir))
@@ -191,6 +180,22 @@ def _build(
         f"dancers: {plan.n_dancers}  formations: {len(plan.formations)}  transitions: {len(plan.transitions)}",
         "outputs: " + ", ".join(sorted(files.values()) + ["show.json", "show.html"]),
     ]
+
+
+def _analysed(song: Path, opts: ShowOptions, progress: Progress) -> MusicAnalysis:
+    """The show's first step: the song's analysis (its features from ``--midi`` for a recording)."""
+    music = analyze_with_midi(song, opts.midi) if is_audio(song) and opts.midi is not None else analyze(song)
+    progress.step(
+        f"analysed {song.name}: {music.tempo_bpm:.0f} BPM, {len(music.sections)} sections, "
+        f"{len(music.accents)} accents"
+    )
+    progress.detail(
+        f"{music.n_counts} counts, {len(music.eights)} eights: " + " ".join(s.label for s in music.sections)
+    )
+    note = missing_font_note(music.title or song.stem)  # the sheets' title in a script without a font
+    if note:
+        progress.info(note)
+    return music
 
 
 def _audio(song: Path, folder: Path, opts: ShowOptions) -> Path | None:

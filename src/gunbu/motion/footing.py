@@ -162,6 +162,16 @@ def _blend_rotations(a: Rotation, b: Rotation, w: np.ndarray) -> Rotation:
     return a * Rotation.from_rotvec(rel * w[:, None])
 
 
+def _floor_lift(skeleton: Skeleton, root: np.ndarray, rot: np.ndarray, fps: float) -> np.ndarray:
+    """Per frame, how far to lift the whole body out of the floor (floor work: hands, knees, back),
+    smoothly: the deepest point below the floor nearby, eased over LIFT_SMOOTH_S."""
+    pos, glob = skeleton.fk_matrices(root, rot)
+    depth = np.maximum(0.0, -lowest_body_point_m(pos, glob))
+    lift = maximum_filter1d(depth, size=max(1, int(round(2 * LIFT_SMOOTH_S * fps)) + 1))
+    lift = gaussian_filter1d(lift, LIFT_SMOOTH_S * fps / 2.0, mode="nearest")
+    return np.asarray(np.maximum(lift, depth))
+
+
 def clean_feet(
     root_pos: np.ndarray, rotations: np.ndarray, fps: float, skeleton: Skeleton = SKELETON
 ) -> Footing:
@@ -233,12 +243,7 @@ def clean_feet(
     out = solve_legs(skeleton, new_root, rot, targets, feet_global, knee_poles=knee_poles)
     for side, leg in enumerate(LEGS):
         out[:, skeleton.index(leg[3])] = toes_local[side].as_quat()
-    # The whole body out of the floor (floor work: hands, knees, back), lifted smoothly.
-    pos2, glob2 = skeleton.fk_matrices(new_root, out)
-    depth = np.maximum(0.0, -lowest_body_point_m(pos2, glob2))
-    lift = maximum_filter1d(depth, size=max(1, int(round(2 * LIFT_SMOOTH_S * fps)) + 1))
-    lift = gaussian_filter1d(lift, LIFT_SMOOTH_S * fps / 2.0, mode="nearest")
-    lift = np.maximum(lift, depth)
+    lift = _floor_lift(skeleton, new_root, out, fps)
     new_root = new_root.copy()
     new_root[:, 1] += lift
     out[out[..., 3] < 0] *= -1.0
