@@ -91,6 +91,11 @@ def read_toml(path: str | Path) -> dict[str, Any]:
         raise DataError(f"{path}: cannot read the file ({exc})") from None
 
 
+def packaged_table(cls: type[T], name: str) -> T:
+    """A TOML file of ``gunbu/data`` (``name`` like ``lighting/design.toml``) as the dataclass ``cls``."""
+    return from_table(cls, packaged_toml(name), f"gunbu/data/{name}")
+
+
 def packaged_toml(name: str) -> dict[str, Any]:
     """A TOML file of ``gunbu/data`` (``name`` like ``choreo/rules.toml``)."""
     text = resources.files("gunbu").joinpath(f"data/{name}").read_text(encoding="utf-8")

@@ -12,7 +12,7 @@ from dataclasses import dataclass
 from functools import lru_cache
 from pathlib import Path
 
-from gunbu.tables import from_table, packaged_toml, read_toml
+from gunbu.tables import from_table, packaged_table, read_toml
 
 # The formation families each kind of move asks for (METHOD §3.3): the body focus of the moves, the
 # split of close accents, or a canon.
@@ -200,7 +200,7 @@ def read_rules(path: str | Path) -> Rules:
 
 @lru_cache(maxsize=1)
 def default_rules() -> Rules:
-    return from_table(Rules, packaged_toml("choreo/rules.toml"), "gunbu/data/choreo/rules.toml")
+    return packaged_table(Rules, "choreo/rules.toml")
 
 
 def counts_text(counts: int) -> str:

@@ -15,7 +15,7 @@ from functools import cache
 import numpy as np
 from scipy.ndimage import maximum_filter1d, minimum_filter1d, uniform_filter1d
 
-from gunbu.tables import from_table, packaged_toml
+from gunbu.tables import packaged_table
 
 
 @dataclass(frozen=True)
@@ -32,7 +32,7 @@ class FramingParams:
 
 @cache
 def framing_params() -> FramingParams:
-    return from_table(FramingParams, packaged_toml("export/framing.toml"), "gunbu/data/export/framing.toml")
+    return packaged_table(FramingParams, "export/framing.toml")
 
 
 @dataclass(frozen=True)

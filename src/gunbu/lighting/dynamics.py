@@ -19,7 +19,7 @@ import numpy as np
 
 from gunbu.lighting.cues import LightCue, LightTrack, rgb_to_hex
 from gunbu.music.model import MusicAnalysis
-from gunbu.tables import from_table, packaged_toml
+from gunbu.tables import packaged_table
 
 
 @dataclass(frozen=True)
@@ -33,9 +33,7 @@ class DynamicsParams:
     samples_per_count: int
 
 
-DYNAMICS: DynamicsParams = from_table(
-    DynamicsParams, packaged_toml("lighting/dynamics.toml"), "gunbu/data/lighting/dynamics.toml"
-)
+DYNAMICS: DynamicsParams = packaged_table(DynamicsParams, "lighting/dynamics.toml")
 
 
 def section_levels(music: MusicAnalysis, p: DynamicsParams = DYNAMICS) -> np.ndarray:

@@ -5,7 +5,7 @@ from __future__ import annotations
 from collections.abc import Mapping
 from dataclasses import dataclass
 
-from gunbu.tables import from_table, packaged_toml
+from gunbu.tables import packaged_table
 
 
 @dataclass(frozen=True)
@@ -42,6 +42,4 @@ class LightingParams:
     render: RenderParams
 
 
-LIGHTING: LightingParams = from_table(
-    LightingParams, packaged_toml("lighting/design.toml"), "gunbu/data/lighting/design.toml"
-)
+LIGHTING: LightingParams = packaged_table(LightingParams, "lighting/design.toml")

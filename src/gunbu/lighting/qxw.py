@@ -26,7 +26,7 @@ from pathlib import Path
 from gunbu.errors import InputError
 from gunbu.lighting.cues import LightTrack
 from gunbu.lighting.export import address_of, dmx_values
-from gunbu.tables import from_table, packaged_toml
+from gunbu.tables import packaged_table
 
 FILENAME = "lights.qxw"
 # QLC+ runs its functions on a 50 Hz clock: a step shorter than a tick still takes one, and the
@@ -46,7 +46,7 @@ class QlcFixture:
 
 @cache
 def qlc_fixture() -> QlcFixture:
-    return from_table(QlcFixture, packaged_toml("lighting/qlcplus.toml"), "gunbu/data/lighting/qlcplus.toml")
+    return packaged_table(QlcFixture, "lighting/qlcplus.toml")
 
 
 @dataclass(frozen=True)

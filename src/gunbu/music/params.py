@@ -9,7 +9,7 @@ from __future__ import annotations
 from collections.abc import Mapping
 from dataclasses import dataclass
 
-from gunbu.tables import from_table, packaged_toml
+from gunbu.tables import packaged_table
 
 
 @dataclass(frozen=True)
@@ -110,6 +110,4 @@ class MusicParams:
     intensity: IntensityParams
 
 
-PARAMS: MusicParams = from_table(
-    MusicParams, packaged_toml("music/params.toml"), "gunbu/data/music/params.toml"
-)
+PARAMS: MusicParams = packaged_table(MusicParams, "music/params.toml")

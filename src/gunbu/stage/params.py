@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-from gunbu.tables import from_table, packaged_toml
+from gunbu.tables import packaged_table
 
 
 @dataclass(frozen=True)
@@ -36,9 +36,7 @@ class TransitionParams:
     repair: RepairParams
 
 
-TRANSITION: TransitionParams = from_table(
-    TransitionParams, packaged_toml("stage/transition.toml"), "gunbu/data/stage/transition.toml"
-)
+TRANSITION: TransitionParams = packaged_table(TransitionParams, "stage/transition.toml")
 
 
 @dataclass(frozen=True)
@@ -60,6 +58,4 @@ class AudienceParams:
     windows: WindowParams
 
 
-AUDIENCE: AudienceParams = from_table(
-    AudienceParams, packaged_toml("stage/audience.toml"), "gunbu/data/stage/audience.toml"
-)
+AUDIENCE: AudienceParams = packaged_table(AudienceParams, "stage/audience.toml")

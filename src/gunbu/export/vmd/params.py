@@ -5,7 +5,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 from functools import cache
 
-from gunbu.tables import from_table, packaged_toml
+from gunbu.tables import packaged_table
 
 
 @dataclass(frozen=True)
@@ -33,4 +33,4 @@ class MmdParams:
 
 @cache
 def mmd_params() -> MmdParams:
-    return from_table(MmdParams, packaged_toml("export/mmd.toml"), "gunbu/data/export/mmd.toml")
+    return packaged_table(MmdParams, "export/mmd.toml")
