@@ -134,7 +134,7 @@ def _spread_fill(
             net = graph.without(banned)
         for rng in rngs:
             try:
-                seq = _fill(net, moves, n_counts, before, after, t.energy, t.focus, rng)
+                seq = exact_fill(net, moves, n_counts, before, after, t.energy, t.focus, rng)
             except DataError:
                 break
             cost = _overuse(seq, before, usage, moves, fr)
@@ -155,7 +155,7 @@ def _design_index(bounds: list[int], count: int) -> int:
     return i
 
 
-def _fill(
+def exact_fill(
     graph: MoveGraph,
     moves: dict[str, MoveInfo],
     n_counts: int,
@@ -165,6 +165,8 @@ def _fill(
     focus: str,
     rng: np.random.Generator,
 ) -> list[str]:
+    """A sequence of moves of exactly ``n_counts`` counts from ``before`` towards ``after`` (the move
+    network's search, METHOD §3.6), of ``focus`` if the network has one, else of any focus."""
     for f in (focus, None):
         seq = list(graph.fill(n_counts, before, after, energy, rng, focus=f))
         if seq and all(s in moves for s in seq) and sum(moves[s].counts for s in seq) == n_counts:

@@ -21,7 +21,7 @@ from gunbu.choreo.pinned_formations import (
     opening_formation,
     pinned_change,
 )
-from gunbu.choreo.sections import SectionDesign
+from gunbu.choreo.sections import SectionDesign, design_at
 from gunbu.edits import FormationPin
 from gunbu.errors import InputError
 from gunbu.stage import Stage, Transition
@@ -95,7 +95,7 @@ def choose_pinned(
     for count, kind, obj in sorted(events, key=lambda e: (e[0], e[1])):
         if count >= ch.music.n_counts:
             continue
-        d = _design_at(designs, count)
+        d = design_at(designs, count)
         soon = [p for p in pins if count <= p.start_count < count + min_hold + max_travel and p is not obj]
         if kind == 0:
             assert isinstance(obj, Pinned)
@@ -115,14 +115,6 @@ def choose_pinned(
             continue
         ch.change_at(d if kind == 1 else shifted_design(d, count), entered)
     return notes
-
-
-def _design_at(designs: list[SectionDesign], count: int) -> SectionDesign:
-    d = designs[0]
-    for x in designs:
-        if x.start_count <= count:
-            d = x
-    return d
 
 
 def _pinned_travel(

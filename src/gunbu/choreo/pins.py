@@ -16,14 +16,15 @@ import dataclasses
 import numpy as np
 
 from gunbu.choreo.context import PlanContext
+from gunbu.choreo.fill import exact_fill
 from gunbu.choreo.formations import FormationPlan, _Chooser
 from gunbu.choreo.model import Decision, PinNote, TransitionSpan
 from gunbu.choreo.pinned_changes import choose_pinned, pins_of
-from gunbu.choreo.sections import SectionDesign
+from gunbu.choreo.sections import SectionDesign, design_at
 from gunbu.choreo.seeding import rng_for
 from gunbu.choreo.timeline import Timeline
 from gunbu.edits import Edits, MovePin, SpanPin
-from gunbu.errors import DataError, InputError
+from gunbu.errors import InputError
 from gunbu.motion import MoveGraph
 from gunbu.music.model import MusicAnalysis, Section
 
@@ -230,10 +231,10 @@ def _fill_span(
             before = tl.move_at[k][s - 1] if s > 0 else None
             key = (s, e, before)
             if not shared or key not in cache:
-                d = _design_at(designs, s)
+                d = design_at(designs, s)
                 energy = float(np.clip(d.texture.energy * energy_share, 0.0, 1.0))
                 rng = rng_for(ctx.seed, "pin", span.ref, s, k if not shared else -1)
-                cache[key] = _sequence(graph, ctx, e - s, before, energy, d.texture.focus, rng)
+                cache[key] = exact_fill(graph, ctx.moves, e - s, before, None, energy, d.texture.focus, rng)
             c = s
             for name in cache[key]:
                 length = ctx.moves[name].counts
@@ -241,29 +242,3 @@ def _fill_span(
                 placed.append((k, c))
                 c += length
     return tuple(placed)
-
-
-def _sequence(
-    graph: MoveGraph,
-    ctx: PlanContext,
-    n_counts: int,
-    before: str | None,
-    energy: float,
-    focus: str,
-    rng: np.random.Generator,
-) -> list[str]:
-    for f in (focus, None):
-        seq = list(graph.fill(n_counts, before, None, energy, rng, focus=f))
-        if seq and all(s in ctx.moves for s in seq) and sum(ctx.moves[s].counts for s in seq) == n_counts:
-            return seq
-    raise DataError(
-        f"the move network found no sequence of exactly {n_counts} counts; the library needs moves of 1 and 2 counts"
-    )
-
-
-def _design_at(designs: list[SectionDesign], count: int) -> SectionDesign:
-    d = designs[0]
-    for x in designs:
-        if x.start_count <= count:
-            d = x
-    return d

@@ -61,6 +61,15 @@ class SectionDesign:
         return self.texture.end_count
 
 
+def design_at(designs: list[SectionDesign], count: int) -> SectionDesign:
+    """The design of the section that holds ``count`` (the last one starting at or before it)."""
+    d = designs[0]
+    for x in designs:
+        if x.start_count <= count:
+            d = x
+    return d
+
+
 def _allowed_splits(n: int, rules: Rules) -> list[str]:
     splits = [s for s in rules.accents.splits if s in SPLIT_NAMES]
     if n > rules.accents.max_dancers_for_solo or n < 2:
