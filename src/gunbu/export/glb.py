@@ -435,11 +435,16 @@ def build_gltf(baked: BakedShow, plan: Plan, lights: list[LightTrack]) -> tuple[
 
 def write_glb(baked: BakedShow, plan: Plan, lights: list[LightTrack], path: str | Path) -> Path:
     """Write scene.glb (docs/SHOW_FORMAT.md) for a baked show, its plan and its light tracks."""
-    path = Path(path)
     gltf, blob = build_gltf(baked, plan, lights)
+    return save_glb(gltf, blob, path, "the GLB")
+
+
+def save_glb(gltf: g.GLTF2, blob: bytes, path: str | Path, what: str) -> Path:
+    """Write ``gltf`` with its binary ``blob`` as one .glb file; InputError naming ``what`` if it cannot."""
+    path = Path(path)
     gltf.set_binary_blob(blob)
     try:
         gltf.save_binary(str(path))
     except OSError as e:
-        raise InputError(f"{path}: cannot write the GLB ({e.strerror})") from None
+        raise InputError(f"{path}: cannot write {what} ({e.strerror})") from None
     return path

@@ -17,7 +17,7 @@ import numpy as np
 import pygltflib as g
 
 from gunbu.errors import InputError
-from gunbu.export.glb import ROTATION_TOLERANCE_DEG, TRANSLATION_TOLERANCE_M
+from gunbu.export.glb import ROTATION_TOLERANCE_DEG, TRANSLATION_TOLERANCE_M, save_glb
 from gunbu.export.glb import _Buffer as Buffer
 from gunbu.export.keyframes import continuous_quaternions, reduce_keyframes
 from gunbu.motion import SKELETON, Skeleton
@@ -94,11 +94,5 @@ def build_vrma(baked: BakedShow, dancer: int, skeleton: Skeleton = SKELETON) -> 
 
 def write_vrma(baked: BakedShow, dancer: int, path: str | Path) -> Path:
     """Write dancer ``dancer``'s (0-based) VRM Animation to ``path``."""
-    path = Path(path)
     gltf, blob = build_vrma(baked, dancer)
-    gltf.set_binary_blob(blob)
-    try:
-        gltf.save_binary(str(path))
-    except OSError as e:
-        raise InputError(f"{path}: cannot write the VRM animation ({e.strerror})") from None
-    return path
+    return save_glb(gltf, blob, path, "the VRM animation")

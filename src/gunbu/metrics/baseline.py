@@ -70,6 +70,27 @@ def _fill_chain(
     return seq
 
 
+def _plan(
+    music: MusicAnalysis,
+    n_dancers: int,
+    stage: Stage,
+    seed: int,
+    slots: list[MoveSlot],
+    formations: list[FormationSpan],
+    transitions: list[TransitionSpan],
+) -> Plan:
+    """A baseline's plan: its slots in dancer order, then time."""
+    return Plan(
+        n_dancers=n_dancers,
+        music=music,
+        stage=stage,
+        seed=int(seed),
+        slots=sorted(slots, key=lambda x: (x.dancer, x.start_count)),
+        formations=formations,
+        transitions=transitions,
+    )
+
+
 def unison_plan(music: MusicAnalysis, n_dancers: int, library: Library, stage: Stage, seed: int = 0) -> Plan:
     """Everyone the same moves at fixed positions (see the module docstring)."""
     graph = library.move_graph()
@@ -96,15 +117,7 @@ def unison_plan(music: MusicAnalysis, n_dancers: int, library: Library, stage: S
             c += length
             before = name
     span = FormationSpan(0, music.n_counts, formation, "unison baseline: fixed positions")
-    return Plan(
-        n_dancers=n_dancers,
-        music=music,
-        stage=stage,
-        seed=int(seed),
-        slots=sorted(slots, key=lambda x: (x.dancer, x.start_count)),
-        formations=[span],
-        transitions=[],
-    )
+    return _plan(music, n_dancers, stage, seed, slots, [span], [])
 
 
 def _random_tiling(
@@ -191,15 +204,7 @@ def random_plan(music: MusicAnalysis, n_dancers: int, library: Library, stage: S
                 slots.append(MoveSlot(k, name, c0, c1, "fill", "random baseline: random move"))
         for t in transitions:
             slots.append(MoveSlot(k, t.travel_move, t.start_count, t.end_count, "travel", t.reason))
-    return Plan(
-        n_dancers=n_dancers,
-        music=music,
-        stage=stage,
-        seed=int(seed),
-        slots=sorted(slots, key=lambda x: (x.dancer, x.start_count)),
-        formations=formations,
-        transitions=transitions,
-    )
+    return _plan(music, n_dancers, stage, seed, slots, formations, transitions)
 
 
 def baseline_plan(
