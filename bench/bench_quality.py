@@ -31,6 +31,9 @@ import numpy as np
 
 REPO = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(REPO / "src"))
+sys.path.insert(0, str(REPO / "bench"))
+
+from summary import add_budget_option, finite_mean  # noqa: E402
 
 RWC = REPO.parent / "shared" / "data" / "music" / "rwc_pop_dev"
 DEFAULT_SONGS = 50
@@ -156,9 +159,7 @@ def fmt(value: float, spec: str) -> str:
 
 
 def mean_of(rows: list[dict], kind: str, key: str) -> float:
-    vals = [r[kind].get(key) for r in rows if kind in r]
-    vals = [float(v) for v in vals if v is not None and math.isfinite(float(v))]
-    return float(np.mean(vals)) if vals else float("nan")
+    return finite_mean(r[kind].get(key) for r in rows if kind in r)
 
 
 def misses(rows: list[dict]) -> list[str]:
@@ -330,11 +331,8 @@ def main(argv: list[str] | None = None) -> int:
         help="write every show as a folder and read it back (as gunbu evaluate does; slower)",
     )
     ap.add_argument("--jobs", type=int, default=min(2, os.cpu_count() or 1))
-    ap.add_argument(
-        "--budget-s",
-        type=float,
-        default=float(os.environ.get("GUNBU_BENCH_BUDGET_S", 0) or 0),
-        help="stop starting songs after this many seconds (default: $GUNBU_BENCH_BUDGET_S, else none)",
+    add_budget_option(
+        ap, "stop starting songs after this many seconds (default: $GUNBU_BENCH_BUDGET_S, else none)"
     )
     args = ap.parse_args(argv)
     if not (RWC / "midi").is_dir():

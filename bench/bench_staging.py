@@ -18,7 +18,6 @@ from __future__ import annotations
 
 import argparse
 import math
-import os
 import sys
 import time
 from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
@@ -28,6 +27,9 @@ import numpy as np
 
 REPO = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(REPO / "src"))
+sys.path.insert(0, str(REPO / "bench"))
+
+from summary import add_budget_option, finite_mean  # noqa: E402
 
 RWC = REPO.parent / "shared" / "data" / "music" / "rwc_pop_dev"
 DANCERS = (5, 7, 12)
@@ -112,8 +114,7 @@ def measure_song(path: Path, seed: int) -> dict:
 
 
 def mean(rows: list[dict], n: int, key: str) -> float:
-    v = [r[n][key] for r in rows if isinstance(r[n].get(key), int | float) and math.isfinite(r[n][key])]
-    return float(np.mean(v)) if v else float("nan")
+    return finite_mean(r[n].get(key) for r in rows)
 
 
 def section(rows: list[dict], seconds: float) -> str:
@@ -167,12 +168,7 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--songs", type=int, default=50)
     ap.add_argument("--seed", type=int, default=0)
     ap.add_argument("--jobs", type=int, default=1)
-    ap.add_argument(
-        "--budget-s",
-        type=float,
-        default=float(os.environ.get("GUNBU_BENCH_BUDGET_S", 0) or 0),
-        help="start no song after this many seconds (the section says how many were measured)",
-    )
+    add_budget_option(ap, "start no song after this many seconds (the section says how many were measured)")
     args = ap.parse_args(argv)
     if not (RWC / "midi").is_dir():
         print(f"## Staging\n\n_Skipped: the RWC dev songs are not at {RWC}._\n")

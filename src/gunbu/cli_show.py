@@ -10,6 +10,7 @@ from typing import Any
 
 from gunbu import cli_args
 from gunbu.cli_render import add_character_options, render_options
+from gunbu.genres import GENRES
 from gunbu.progress import Progress
 
 
@@ -86,8 +87,7 @@ def _add_show_options(p: argparse.ArgumentParser) -> None:
         "--style",
         default="auto",
         metavar="GENRE[,GENRE]",
-        help="genres of the aist moves: auto (default, from tempo and energy) or any of break, pop, "
-        "lock, hiphop, la-hiphop, house, waack, krump, street-jazz, ballet-jazz",
+        help=f"genres of the aist moves: auto (default, from tempo and energy) or any of {', '.join(GENRES)}",
     )
     p.add_argument("--audio", type=Path, metavar="FILE", help="use this recording as the show's music")
     p.add_argument(

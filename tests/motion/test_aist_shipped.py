@@ -11,22 +11,11 @@ import numpy as np
 import pytest
 
 from gunbu.errors import DataError
+from gunbu.genres import GENRES
 from gunbu.motion.clip import CATEGORIES
 from gunbu.motion.library import Library, aist_store_dir
 from gunbu.motion.movestore import read_store
 
-GENRES = {
-    "break",
-    "pop",
-    "lock",
-    "hiphop",
-    "la-hiphop",
-    "house",
-    "waack",
-    "krump",
-    "street-jazz",
-    "ballet-jazz",
-}
 NAME = re.compile(
     r"^((jump|slide|walk)_)?aist_[a-z]+_(fm|bm)\d\d_d\d\d_m[a-z]{2}\d_e\d+c\d(and)?_(1|2|4|8)(_hit)?$"
 )
@@ -59,7 +48,7 @@ def test_the_library_ships_with_its_attribution() -> None:
 def test_a_thousand_real_moves_in_ten_genres_with_readable_names(aist: Library) -> None:
     names = aist.names()
     assert len(names) >= 1000
-    assert {aist.tags_of(n).genre for n in names} == GENRES
+    assert {aist.tags_of(n).genre for n in names} == set(GENRES)
     assert all(NAME.match(n) for n in names)
     assert {aist.counts_of(n) for n in names} == {1, 2, 4, 8}
     assert all(aist.tags_of(n).category in CATEGORIES for n in names)
