@@ -26,11 +26,51 @@ BENCH = REPO / "bench"
 OUT = REPO / "docs" / "BENCHMARKS.md"
 AREAS = ("music", "motion", "retarget", "stage", "choreo", "lighting", "show", "studio", "fuzz", "quality")
 TOTAL_BUDGET_S = 14 * 60  # leaves a minute of the 15 for setup and writing
-# Quality generates three shows per song: it is run last and keeps at least this share of the
-# budget (it stops starting songs when its time is up); each other script may take up to MAX_SCRIPT_S while leaving MIN_SCRIPT_S to every later one.
-SHARE = {"quality": 0.25}
-MIN_SCRIPT_S = 60.0
-MAX_SCRIPT_S = 240.0
+# Each script's share of the time that is left when it starts, by weight (seconds it is planned to
+# take under make bench): a script that finishes early hands its slack to the later ones, and quality,
+# run last, gets whatever remains. Scripts that honour GUNBU_BENCH_BUDGET_S stop starting work when
+# their share is used up; the others are given arguments (ARGS) that keep them within it.
+WEIGHT = {
+    "music": 110,
+    "motion": 15,
+    "retarget": 35,
+    "stage": 10,
+    "choreo": 55,
+    "lighting": 25,
+    "show": 35,
+    "studio": 30,
+    "fuzz": 40,
+    "audio": 45,
+    "batch": 45,
+    "exports": 35,
+    "library": 15,
+    "long": 60,
+    "realism": 50,
+    "render": 40,
+    "speed": 50,
+    "staging": 70,
+    "viewer": 15,
+    "quality": 90,
+}
+DEFAULT_WEIGHT = 30
+ARGS: dict[str, tuple[str, ...]] = {
+    "audio": ("--songs", "2"),
+    "realism": ("--songs", "2"),
+    "render": ("--seconds", "4"),
+    "speed": ("--runs", "3"),
+    "viewer": ("--frames", "150"),
+}
+MIN_SCRIPT_S = 10.0
+
+
+def share_of(area: str, left_s: float, remaining: list[str]) -> float:
+    """The seconds ``area`` may take out of ``left_s``, shared by weight with the ``remaining`` areas
+    (``area`` first); the last area gets everything left."""
+    if remaining[-1] == area:
+        return left_s
+    weights = [WEIGHT.get(a, DEFAULT_WEIGHT) for a in remaining]
+    return min(left_s, max(MIN_SCRIPT_S, left_s * weights[0] / sum(weights)))
+
 
 HEADER = """# Benchmarks
 
@@ -47,9 +87,11 @@ edit the sections by hand: the collector rewrites the whole file from the output
 - `bench/run_all.py` runs every script that exists (missing ones are listed as skipped), collects the
   sections in the order above, and rewrites this file with the header, the machine (cores, CPU model,
   memory) and the date. `make bench` must finish within 15 minutes on the 2-core machine for all
-  nine scripts, so each should stay within about 90 seconds (subset large sweeps with a flag). The
-  collector passes the script's time budget in seconds in the environment variable
-  `GUNBU_BENCH_BUDGET_S` and stops a script that overruns it.
+  scripts: each gets a share of the time left when it starts, by a weight in `bench/run_all.py`
+  (slack from a fast script flows to the later ones), and runs with the arguments listed there (e.g.
+  fewer songs). The collector passes the script's share in seconds in the environment variable
+  `GUNBU_BENCH_BUDGET_S` (scripts with sweeps stop starting work when it is used up) and stops a
+  script that overruns it.
 """
 
 
@@ -101,7 +143,12 @@ def run_script(area: str, budget_s: float, bench_dir: Path = BENCH) -> tuple[str
     t0 = time.perf_counter()
     try:
         proc = subprocess.run(
-            [sys.executable, str(script)], cwd=REPO, env=env, capture_output=True, text=True, timeout=budget_s
+            [sys.executable, str(script), *ARGS.get(area, ())],
+            cwd=REPO,
+            env=env,
+            capture_output=True,
+            text=True,
+            timeout=budget_s,
         )
     except subprocess.TimeoutExpired as exc:
         seconds = time.perf_counter() - t0
@@ -171,18 +218,12 @@ def main(argv: list[str] | None = None) -> int:
     sections: list[str] = []
     summary: list[tuple[str, str, float, str]] = []
     for area in wanted:
-        cmd = f".venv/bin/python bench/bench_{area}.py"
+        cmd = " ".join((f".venv/bin/python bench/bench_{area}.py", *ARGS.get(area, ())))
         if area not in present:
             summary.append((area, cmd, 0.0, "skipped (no script yet)"))
             continue
         left_s = total - (time.perf_counter() - t0)
-        later = present[present.index(area) + 1 :]
-        reserved = sum(SHARE.get(a, 0.0) * total for a in later) + MIN_SCRIPT_S * sum(
-            1 for a in later if a not in SHARE
-        )
-        # A script may use what the later ones do not need, up to a cap; the last one gets the rest.
-        budget = left_s - reserved if not later else min(max(left_s - reserved, MIN_SCRIPT_S), MAX_SCRIPT_S)
-        budget = min(budget, left_s)
+        budget = share_of(area, left_s, present[present.index(area) :])
         if budget < 5:
             summary.append((area, cmd, 0.0, "skipped (time budget used up)"))
             continue

@@ -62,3 +62,14 @@ def test_a_script_over_its_budget_is_stopped(run_all, tmp_path):
     text = out.read_text()
     assert "Stopped by the collector" in text
     assert "| quality |" in text and "timeout" in text
+
+
+def test_each_script_gets_its_weighted_share_and_the_last_gets_the_rest(run_all):
+    areas = ["music", "stage", "quality"]
+    w = run_all.WEIGHT
+    first = run_all.share_of("music", 600.0, areas)
+    assert first == pytest.approx(600.0 * w["music"] / (w["music"] + w["stage"] + w["quality"]))
+    # what music did not use is shared by the later ones: stage's share grows with the time left
+    assert run_all.share_of("stage", 590.0, areas[1:]) > run_all.share_of("stage", 300.0, areas[1:])
+    assert run_all.share_of("quality", 123.0, ["quality"]) == 123.0
+    assert run_all.share_of("stage", 5.0, areas[1:]) == 5.0  # never more than is left
