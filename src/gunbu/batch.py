@@ -22,7 +22,7 @@ from pathlib import Path
 from typing import Any
 
 from gunbu.errors import GunbuError, InputError
-from gunbu.options import ShowOptions
+from gunbu.options import ShowOptions, check_options, parse_exports, parse_library
 from gunbu.progress import Progress
 
 FORMAT = "gunbu.batch/1"
@@ -283,7 +283,19 @@ def add_parser(sub: Any, common: list[Any], dancers: Any, fps: Any) -> None:
     p.add_argument("--seed", type=int, default=0, help="random seed (default 0)")
     p.add_argument("--fps", type=fps, default=30, help="animation frames per second (default 30)")
     p.add_argument("--lights", choices=("on", "off"), default="on", help="stage lighting (default on)")
-    p.add_argument("--library", type=Path, metavar="DIR", help="extra moves imported with 'gunbu import-bvh'")
+    p.add_argument(
+        "--library",
+        metavar="NAME|DIR",
+        help="the moves danced: aist (motion capture, default) or keyframed; or a folder of moves "
+        "imported with 'gunbu import-bvh', added to them",
+    )
+    p.add_argument(
+        "--style",
+        default="auto",
+        metavar="GENRE[,GENRE]",
+        help="genres of the aist moves: auto (default, from each song's tempo and energy) or a list",
+    )
+    p.add_argument("--export", metavar="KIND[,KIND]", help="also write mmd, vrma or all for every show")
     p.add_argument("--no-audio", action="store_true", help="build the shows without sound")
     p.add_argument("--stage", metavar="WxD", help="stage size in metres (default 10x8)")
     p.add_argument("--address", metavar="RAY_ADDRESS", help="an existing Ray cluster (default: a local Ray)")
@@ -295,19 +307,20 @@ def command(args: Any, progress: Progress, stage: tuple[float, float] | None) ->
     paths = list(args.songs) + (read_song_list(args.list) if args.list else [])
     if args.workers is not None and args.workers < 1:
         raise InputError(f"--workers must be at least 1, got {args.workers}")
-    if args.library is not None:
-        from gunbu.motion import Library
-
-        Library.from_dir(args.library)  # a one-line error now rather than one per song
+    library, library_dir = parse_library(args.library)
     opts = ShowOptions(
         dancers=args.dancers,
         seed=args.seed,
         fps=args.fps,
         lights=args.lights == "on",
-        library_dir=args.library.resolve() if args.library else None,
+        library=library,
+        library_dir=library_dir.resolve() if library_dir else None,
+        style=args.style,
+        exports=parse_exports(args.export),
         no_audio=args.no_audio,
         stage=stage,
     )
+    check_options(opts)  # a bad genre, library or export is one line now rather than one per song
     try:
         batch = run_batch(plan_songs(paths), args.out, opts, progress, args.address, args.workers)
     except KeyboardInterrupt:

@@ -41,6 +41,18 @@ class ShowOptions:
 EXPORTS = {"mmd": "dancers/NN.vmd, camera.vmd", "vrma": "dancers/NN.vrma"}
 
 
+def parse_library(value: str | None) -> tuple[str, Path | None]:
+    """``--library NAME|DIR``: (the built-in library danced, the user's folder added to it or None).
+
+    ``aist`` and ``keyframed`` name the built-in libraries (unless a folder of that name is there);
+    anything else is a folder of moves imported with ``gunbu import-bvh``, danced with ``aist``."""
+    if value is None:
+        return "aist", None
+    if value in ("aist", "keyframed") and not Path(value).is_dir():
+        return value, None
+    return "aist", Path(value)
+
+
 def parse_exports(text: str | None) -> tuple[str, ...]:
     """``--export mmd,vrma`` (or ``all``) as the sorted tuple of kinds; one-line error otherwise."""
     if not text:

@@ -116,3 +116,30 @@ def test_without_ray_the_command_says_what_to_install(tmp_path: Path, monkeypatc
     monkeypatch.setitem(sys.modules, "ray", None)
     with pytest.raises(batch.InputError, match=r"gunbu\[batch\]"):
         batch.start_ray(None, 1)
+
+
+def test_batch_takes_the_generate_options_that_shape_a_show(tmp_path: Path, monkeypatch) -> None:
+    from gunbu.cli import main
+
+    seen: list[ShowOptions] = []
+
+    def fake_run_batch(songs, out_dir, opts, progress, address, workers):  # noqa: ANN001
+        seen.append(opts)
+        raise KeyboardInterrupt  # stop before any Ray work
+
+    monkeypatch.setattr(batch, "run_batch", fake_run_batch)
+    song = tmp_path / "a.mid"
+    song.write_bytes(b"MThd")
+    argv = ["batch", str(song), "--out", str(tmp_path / "o"), "--library", "keyframed"]
+    with pytest.raises(SystemExit):
+        main([*argv, "--style", "hiphop,house", "--export", "mmd"])
+    assert seen[0].library == "keyframed" and seen[0].library_dir is None
+    assert seen[0].style == "hiphop,house" and seen[0].exports == ("mmd",)
+
+
+def test_a_bad_batch_option_is_one_line_before_ray_starts(tmp_path: Path) -> None:
+    cmd = [sys.executable, "-m", "gunbu", "batch", "x.mid", "--out", str(tmp_path / "o"), "--style", "polka"]
+    run = subprocess.run(cmd, capture_output=True, text=True, timeout=60)
+    assert run.returncode == 2
+    assert run.stderr.count("\n") == 1 and run.stderr.startswith("gunbu: error:") and "polka" in run.stderr
+    assert not (tmp_path / "o").exists()
