@@ -9,7 +9,7 @@ VIEWER_OUT := src/gunbu/viewer_dist/viewer.html
 
 GLTF_VALIDATOR := tools/gltf-validate/node_modules/.package-lock.json
 
-.PHONY: demo test bench setup sysdeps-demo sysdeps-test sysdeps-bench python viewer validator lint clean
+.PHONY: demo test bench bench-long setup sysdeps-demo sysdeps-test sysdeps-bench python viewer validator lint clean
 
 demo: sysdeps-demo python viewer
 	@$(VENV)/bin/gunbu demo --out out/demo --force
@@ -20,6 +20,11 @@ test: sysdeps-test python viewer validator lint
 
 bench: sysdeps-bench python viewer validator
 	$(PY) bench/run_all.py
+
+# The runs too long for make bench's 15 minutes (10,000 fuzzed inputs, a 20-minute song with 64
+# dancers); their sections in docs/BENCHMARKS.md are kept by make bench.
+bench-long: sysdeps-bench python viewer validator
+	$(PY) bench/run_all.py --long
 
 setup: sysdeps-test python viewer validator
 

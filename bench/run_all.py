@@ -3,10 +3,14 @@
 Convention (also stated at the top of docs/BENCHMARKS.md): each ``bench/bench_<area>.py`` prints one
 Markdown section to stdout starting with ``## <Area>`` and exits 0; progress goes to stderr. This
 collector runs the scripts that exist, in a fixed order, under one time budget (the issue asks for
-``make bench`` within 15 minutes on the 2-core machine), and regenerates the whole file.
+``make bench`` within 15 minutes on the 2-core machine), and regenerates the file. The long runs
+(``LONG``: the 10,000-input fuzz, the 20-minute song) do not fit in that budget: ``make bench-long``
+runs them without a budget, and every run keeps the sections of the areas it did not run, each
+marked with the date it was measured.
 
-    .venv/bin/python bench/run_all.py                 # everything, rewrites docs/BENCHMARKS.md
-    .venv/bin/python bench/run_all.py --only quality  # one area (still rewrites the file)
+    .venv/bin/python bench/run_all.py                 # every area but the long runs
+    .venv/bin/python bench/run_all.py --long          # the long runs only, without a time budget
+    .venv/bin/python bench/run_all.py --only quality  # one area (the others' sections are kept)
     .venv/bin/python bench/run_all.py --dry-run       # print the file instead of writing it
 """
 
@@ -16,6 +20,7 @@ import argparse
 import datetime as dt
 import os
 import platform
+import re
 import subprocess
 import sys
 import time
@@ -25,6 +30,7 @@ REPO = Path(__file__).resolve().parents[1]
 BENCH = REPO / "bench"
 OUT = REPO / "docs" / "BENCHMARKS.md"
 AREAS = ("music", "motion", "retarget", "stage", "choreo", "lighting", "show", "studio", "fuzz", "quality")
+LONG = ("fuzz", "long")  # run by make bench-long (run_all.py --long), without a time budget
 TOTAL_BUDGET_S = 14 * 60  # leaves a minute of the 15 for setup and writing
 # Each script's share of the time that is left when it starts, by weight (seconds it is planned to
 # take under make bench): a script that finishes early hands its slack to the later ones, and quality,
@@ -133,13 +139,13 @@ def _section_of(stdout: str) -> str | None:
     return None
 
 
-def run_script(area: str, budget_s: float, bench_dir: Path = BENCH) -> tuple[str, float, str]:
-    """Run ``bench_<area>.py``; return (markdown section, seconds, status word)."""
+def run_script(area: str, budget_s: float | None, bench_dir: Path = BENCH) -> tuple[str, float, str]:
+    """Run ``bench_<area>.py`` (``budget_s`` None: without a limit); return (section, seconds, status)."""
     script = bench_dir / f"bench_{area}.py"
     title = area.capitalize()
     env = dict(os.environ)
     env["PYTHONPATH"] = str(REPO / "src") + os.pathsep + env.get("PYTHONPATH", "")
-    env["GUNBU_BENCH_BUDGET_S"] = str(int(budget_s))
+    env["GUNBU_BENCH_BUDGET_S"] = str(int(budget_s)) if budget_s else "0"  # 0: no budget
     t0 = time.perf_counter()
     try:
         proc = subprocess.run(
@@ -155,7 +161,7 @@ def run_script(area: str, budget_s: float, bench_dir: Path = BENCH) -> tuple[str
         partial = exc.stdout.decode() if isinstance(exc.stdout, bytes) else (exc.stdout or "")
         section = _section_of(partial)
         note = (
-            f"_Stopped by the collector after {seconds:.0f} s (budget {budget_s:.0f} s); run "
+            f"_Stopped by the collector after {seconds:.0f} s (budget {budget_s or 0:.0f} s); run "
             f"`.venv/bin/python bench/bench_{area}.py` alone for its full output._\n"
         )
         return ((section + "\n" + note) if section else f"## {title}\n\n{note}"), seconds, "timeout"
@@ -170,6 +176,26 @@ def run_script(area: str, budget_s: float, bench_dir: Path = BENCH) -> tuple[str
     return section, seconds, "ok"
 
 
+MARK = re.compile(r"^<!-- bench:(?P<area>[\w-]+) (?P<meta>.*) -->$", re.M)
+
+
+def marked(area: str, section: str, when: str, cmd: str, seconds: float, status: str) -> str:
+    """A section with the marker line that lets a later run keep it: area, date, command, status."""
+    meta = f"date={when}; seconds={seconds:.0f}; status={status}; cmd={cmd}"
+    return f"<!-- bench:{area} {meta} -->\n{section.rstrip()}\n"
+
+
+def kept_sections(text: str) -> dict[str, tuple[dict[str, str], str]]:
+    """The marked sections of an earlier file: area → (its marker's fields, the section with marker)."""
+    found = list(MARK.finditer(text))
+    out: dict[str, tuple[dict[str, str], str]] = {}
+    for i, m in enumerate(found):
+        end = found[i + 1].start() if i + 1 < len(found) else len(text)
+        meta = dict(kv.split("=", 1) for kv in m["meta"].split("; ") if "=" in kv)
+        out[m["area"]] = (meta, text[m.start() : end].rstrip() + "\n")
+    return out
+
+
 def build_file(
     sections: list[str],
     summary: list[tuple[str, str, float, str]],
@@ -180,7 +206,8 @@ def build_file(
     parts = [HEADER, "## Last run", ""]
     parts.append(
         f"- date: {started.strftime('%Y-%m-%d %H:%M UTC')}; total {total_s / 60:.1f} min "
-        f"(budget {budget_s / 60 + 1:.0f} min for `make bench`)"
+        f"(budget {budget_s / 60 + 1:.0f} min for `make bench`; `make bench-long` runs "
+        f"{', '.join(LONG)} without one)"
     )
     parts += machine_lines()
     parts += ["", "| area | command | status | time (s) |", "|---|---|---|---:|"]
@@ -200,6 +227,7 @@ def all_areas(bench_dir: Path = BENCH) -> tuple[str, ...]:
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--only", help="comma-separated areas to run (default: all that exist)")
+    ap.add_argument("--long", action="store_true", help=f"run the long areas ({', '.join(LONG)}) only")
     ap.add_argument("--dry-run", action="store_true", help="print the file instead of writing it")
     ap.add_argument("--budget-s", type=float, default=TOTAL_BUDGET_S, help=argparse.SUPPRESS)
     ap.add_argument("--bench-dir", type=Path, default=BENCH, help=argparse.SUPPRESS)
@@ -207,31 +235,43 @@ def main(argv: list[str] | None = None) -> int:
     args = ap.parse_args(argv)
     bench_dir, total = args.bench_dir, args.budget_s
     areas = all_areas(bench_dir)
-    wanted = areas if not args.only else tuple(a.strip() for a in args.only.split(",") if a.strip())
+    if args.only:
+        wanted = tuple(a.strip() for a in args.only.split(",") if a.strip())
+    else:
+        wanted = tuple(a for a in areas if (a in LONG) == args.long)
     unknown = [a for a in wanted if a not in areas]
     if unknown:
         sys.stderr.write(f"run_all: unknown area(s) {', '.join(unknown)}; choose from {', '.join(areas)}\n")
         return 2
+    kept = kept_sections(args.out.read_text(encoding="utf-8")) if args.out.is_file() else {}
     started = dt.datetime.now(dt.UTC)
+    when = started.strftime("%Y-%m-%d %H:%M UTC")
     t0 = time.perf_counter()
     present = [a for a in wanted if (bench_dir / f"bench_{a}.py").is_file()]
-    sections: list[str] = []
+    fresh: dict[str, str] = {}
     summary: list[tuple[str, str, float, str]] = []
-    for area in wanted:
+    for area in areas:
         cmd = " ".join((f".venv/bin/python bench/bench_{area}.py", *ARGS.get(area, ())))
+        if area not in wanted:
+            meta = kept.get(area, ({}, ""))[0]
+            status = f"kept from {meta['date']}" if "date" in meta else "not run yet"
+            summary.append((area, meta.get("cmd", cmd), float(meta.get("seconds", 0)), status))
+            continue
         if area not in present:
             summary.append((area, cmd, 0.0, "skipped (no script yet)"))
             continue
-        left_s = total - (time.perf_counter() - t0)
-        budget = share_of(area, left_s, present[present.index(area) :])
-        if budget < 5:
-            summary.append((area, cmd, 0.0, "skipped (time budget used up)"))
-            continue
-        sys.stderr.write(f"run_all: {cmd} (budget {budget:.0f} s)\n")
+        budget: float | None = None
+        if area not in LONG or args.only:
+            budget = share_of(area, total - (time.perf_counter() - t0), present[present.index(area) :])
+            if budget < 5:
+                summary.append((area, cmd, 0.0, "skipped (time budget used up)"))
+                continue
+        sys.stderr.write(f"run_all: {cmd} (budget {f'{budget:.0f} s' if budget else 'none'})\n")
         section, seconds, status = run_script(area, budget, bench_dir)
-        sections.append(section)
+        fresh[area] = marked(area, section, when, cmd, seconds, status)
         summary.append((area, cmd, seconds, status))
-    text = build_file(sections, summary, started, time.perf_counter() - t0, total)
+    sections = [fresh.get(a) or kept.get(a, ({}, ""))[1] for a in areas]
+    text = build_file([s for s in sections if s], summary, started, time.perf_counter() - t0, total)
     if args.dry_run:
         sys.stdout.write(text)
     else:

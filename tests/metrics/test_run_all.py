@@ -73,3 +73,25 @@ def test_each_script_gets_its_weighted_share_and_the_last_gets_the_rest(run_all)
     assert run_all.share_of("stage", 590.0, areas[1:]) > run_all.share_of("stage", 300.0, areas[1:])
     assert run_all.share_of("quality", 123.0, ["quality"]) == 123.0
     assert run_all.share_of("stage", 5.0, areas[1:]) == 5.0  # never more than is left
+
+
+def test_a_partial_run_keeps_the_other_areas_sections_with_their_dates(run_all, tmp_path):
+    script(tmp_path, "music", "print('## Music\\n\\nfirst music')\n")
+    script(
+        tmp_path, "fuzz", "import os\nprint('## Fuzz\\n\\nbudget=' + os.environ['GUNBU_BENCH_BUDGET_S'])\n"
+    )
+    out = tmp_path / "BENCHMARKS.md"
+    common = ["--bench-dir", str(tmp_path), "--out", str(out), "--budget-s", "60"]
+    assert run_all.main(common) == 0
+    text = out.read_text()
+    assert "first music" in text and "## Fuzz" not in text  # the long runs are not in make bench
+    assert "| fuzz |" in text and "not run yet" in text
+    assert run_all.main([*common, "--long"]) == 0
+    text = out.read_text()
+    assert "first music" in text and "budget=0" in text  # kept, and the long run had no budget
+    assert "kept from " in text.split("| music |")[1].split("\n")[0]
+    script(tmp_path, "music", "print('## Music\\n\\nsecond music')\n")
+    assert run_all.main([*common, "--only", "music"]) == 0
+    text = out.read_text()
+    assert "second music" in text and "first music" not in text and "budget=0" in text
+    assert text.index("## Music") < text.index("## Fuzz")
