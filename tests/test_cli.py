@@ -57,6 +57,8 @@ def test_version_prints_package_version(capsys: pytest.CaptureFixture[str]) -> N
 
 def test_version_names_the_data_versions(capsys: pytest.CaptureFixture[str]) -> None:
     from gunbu.motion.builder import load_specs
+    from gunbu.motion.library import aist_store_dir
+    from gunbu.motion.movestore import read_store
     from gunbu.show import FORMAT
 
     with pytest.raises(SystemExit):
@@ -64,6 +66,7 @@ def test_version_names_the_data_versions(capsys: pytest.CaptureFixture[str]) -> 
     out = capsys.readouterr().out
     assert FORMAT in out and "gunbu.music/1" in out
     assert f"{len(load_specs())} built-in moves" in out
+    assert f"{len(read_store(aist_store_dir()).moves)} AIST++ moves (gunbu.move-store/1)" in out
 
 
 def _demo(*options: str, out: Path) -> list[str]:

@@ -22,7 +22,8 @@ def _fingerprint(files: list[Traversable]) -> str:
 
 
 def data_versions() -> list[tuple[str, str]]:
-    """(what, version) of the show and music documents, the move library, the rules and the rig."""
+    """(what, version) of the show and music documents, the keyframed and the captured (AIST++) move
+    libraries, the rules and the rig."""
     root = resources.files("gunbu")
     schema = json.loads(root.joinpath("schemas/show.schema.json").read_text(encoding="utf-8"))
     music = schema["$defs"]["music"]["properties"]["format"]["const"]
@@ -31,10 +32,16 @@ def data_versions() -> list[tuple[str, str]]:
         line.strip() == "[[move]]" for f in moves for line in f.read_text(encoding="utf-8").splitlines()
     )
     data = root.joinpath("data")
+    store = data.joinpath("moves/aist/moves.json")
+    table = json.loads(store.read_text(encoding="utf-8"))
     return [
         ("show document", f"{schema['title']} (schemas/show.schema.json)"),
         ("music document", music),
         ("move library", f"{n_moves} built-in moves, data {_fingerprint(moves)}"),
+        (
+            "captured moves",
+            f"{len(table['moves']['name'])} AIST++ moves ({table['format']}), data {_fingerprint([store])}",
+        ),
         (
             "choreography rules",
             f"data/choreo/rules.toml {_fingerprint([data.joinpath('choreo/rules.toml')])}",

@@ -18,6 +18,9 @@ import warnings
 from collections.abc import Callable, Sequence
 
 from gunbu import cli_args
+from gunbu.about import version_text
+from gunbu.batch import add_parser as add_batch_parser
+from gunbu.batch import command as batch_command
 from gunbu.cli_library import (
     add_library_commands,
     formations_command,
@@ -72,8 +75,6 @@ class _Version(argparse.Action):
         )
 
     def __call__(self, parser: argparse.ArgumentParser, *args: object) -> None:
-        from gunbu.about import version_text
-
         sys.stdout.write(version_text() + "\n")
         parser.exit()
 
@@ -115,9 +116,7 @@ def build_parser() -> argparse.ArgumentParser:
     add_show_commands(sub, common)
     add_render_command(sub, common)
     add_library_commands(sub, common)
-    from gunbu.batch import add_parser
-
-    add_parser(sub, common, cli_args.dancers, cli_args.fps)
+    add_batch_parser(sub, common, cli_args.dancers, cli_args.fps)
     add_studio_parser(sub, common)
     return parser
 
@@ -134,9 +133,7 @@ def _run(args: argparse.Namespace) -> int:
 
 
 def _batch(args: argparse.Namespace, progress: Progress) -> None:
-    from gunbu.batch import command
-
-    command(args, progress, cli_args.parse_stage(args.stage))
+    batch_command(args, progress, cli_args.parse_stage(args.stage))
 
 
 COMMANDS: dict[str, Callable[[argparse.Namespace, Progress], None]] = {
