@@ -45,7 +45,7 @@ def _eight_slots(tl: Timeline, k: int, a: int, b: int) -> list[MoveSlot] | None:
     )
     if not own or own[0].start_count < a or own[-1].end_count > b:
         return None
-    if any(s.role in ("travel", "accent", "canon") or s.reason.startswith("pinned by") for s in own):
+    if any(s.role in ("travel", "accent", "canon") or s.origin == "pin" for s in own):
         return None  # the user's pins (gunbu.choreo.pins) are kept as they were asked
     return own
 

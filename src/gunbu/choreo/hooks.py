@@ -72,7 +72,7 @@ def hook_copy(tl: Timeline, src: SectionDesign, dst: SectionDesign) -> int:
         s0, e0 = sl.start_count + offset, sl.end_count + offset
         if tl.free(sl.dancer, s0, e0):
             why = f"{dst.texture.label} returns: as at counts {sl.start_count}–{sl.end_count - 1} (the hook); {sl.reason}"
-            tl.put(sl.dancer, sl.move, s0, e0, sl.role, why)
+            tl.put(sl.dancer, sl.move, s0, e0, sl.role, why, origin="hook")
     return length
 
 

@@ -9,7 +9,7 @@ from __future__ import annotations
 
 import bisect
 from dataclasses import dataclass, field
-from typing import Any
+from typing import Any, Literal
 
 import numpy as np
 
@@ -22,6 +22,9 @@ ROLES = ("unison", "individual", "group", "canon", "travel", "fill", "accent")
 SPLIT_ROLES = frozenset({"individual", "group", "canon"})
 # Roles of key motions, the moves decided from the music features (METHOD §3.1 step 2).
 KEY_ROLES = frozenset({"accent", "individual", "group", "canon", "unison"})
+# Where a slot came from: the planner's steps, a returning hook's copy of its first time
+# (gunbu.choreo.hooks) or a user's pin (gunbu.choreo.pins). Internal to the plan (not in show.json).
+Origin = Literal["plan", "hook", "pin"]
 
 
 @dataclass(frozen=True)
@@ -32,6 +35,7 @@ class MoveSlot:
     end_count: int  # exclusive
     role: str
     reason: str = ""
+    origin: Origin = "plan"
 
     @property
     def n_counts(self) -> int:

@@ -157,7 +157,9 @@ def place_pins(
             raise InputError(
                 f"{m.ref}: dancer {m.dancer + 1}'s {m.move} at count {m.start_count} falls in a travel"
             )
-        tl.put(m.dancer, m.move, m.start_count, m.start_count + length, "individual", f"pinned by {m.ref}")
+        tl.put(
+            m.dancer, m.move, m.start_count, m.start_count + length, "individual", f"pinned by {m.ref}", "pin"
+        )
         what = f"dancer {m.dancer + 1} dances {m.move} at counts {m.start_count}-{m.start_count + length - 1}"
         notes.append(
             PinNote(
@@ -238,7 +240,7 @@ def _fill_span(
             c = s
             for name in cache[key]:
                 length = ctx.moves[name].counts
-                tl.put(k, name, c, c + length, role, f"pinned by {span.ref}")
+                tl.put(k, name, c, c + length, role, f"pinned by {span.ref}", "pin")
                 placed.append((k, c))
                 c += length
     return tuple(placed)

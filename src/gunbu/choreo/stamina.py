@@ -136,10 +136,11 @@ def keep_stamina(
     stay as they are."""
     sr, info = ctx.rules.stamina, ctx.moves
     swapper = _Swapper(graph, info, keep)
+    near = _Neighbours(tl)
     decisions: list[Decision] = []
     for k in range(tl.n):
-        decisions += _jump_budget(tl, k, swapper, sr, transitions)
-        decisions += _breaths(tl, k, swapper, sr)
+        decisions += _jump_budget(tl, k, swapper, sr, transitions, near)
+        decisions += _breaths(tl, k, swapper, sr, near)
     return decisions
 
 
@@ -183,23 +184,26 @@ def _walk_instead(
 def _is_hook(s: MoveSlot, keep: tuple[tuple[int, int], ...] = ()) -> bool:
     """A returning hook's move (gunbu.choreo.hooks) or one of its first time (``keep``): repeated move
     for move, as --explain says."""
-    return " returns: as at counts " in s.reason or any(
-        s.start_count < b and a < s.end_count for a, b in keep
-    )
+    return s.origin == "hook" or any(s.start_count < b and a < s.end_count for a, b in keep)
 
 
-def _neighbours(tl: Timeline, i: int) -> tuple[str, ...]:
-    """The moves dancer of slot ``i`` dances right before and right after it."""
-    s = tl.slots[i]
-    return tuple(
-        sorted(
-            {
-                o.move
-                for o in tl.slots
-                if o.dancer == s.dancer and (o.end_count == s.start_count or o.start_count == s.end_count)
-            }
-        )
-    )
+class _Neighbours:
+    """Which slots of the same dancer end where a slot starts and start where it ends, indexed once
+    (a swap changes a slot's move, never its counts, so the index holds while the moves change)."""
+
+    def __init__(self, tl: Timeline) -> None:
+        self.tl = tl
+        self.ending: dict[tuple[int, int], list[int]] = {}
+        self.starting: dict[tuple[int, int], list[int]] = {}
+        for j, o in enumerate(tl.slots):
+            self.ending.setdefault((o.dancer, o.end_count), []).append(j)
+            self.starting.setdefault((o.dancer, o.start_count), []).append(j)
+
+    def of(self, i: int) -> tuple[str, ...]:
+        """The moves the dancer of slot ``i`` dances right before and right after it."""
+        s, slots = self.tl.slots[i], self.tl.slots
+        near = self.ending.get((s.dancer, s.start_count), []) + self.starting.get((s.dancer, s.end_count), [])
+        return tuple(sorted({slots[j].move for j in near}))
 
 
 def _slots_of(tl: Timeline, k: int) -> list[int]:
@@ -215,7 +219,12 @@ def _swap(tl: Timeline, i: int, new: str, why: str) -> Decision:
 
 
 def _jump_budget(
-    tl: Timeline, k: int, swapper: _Swapper, sr: StaminaRules, transitions: list[TransitionSpan]
+    tl: Timeline,
+    k: int,
+    swapper: _Swapper,
+    sr: StaminaRules,
+    transitions: list[TransitionSpan],
+    near: _Neighbours,
 ) -> list[Decision]:
     info = swapper.info
     out: list[Decision] = []
@@ -267,7 +276,7 @@ def _jump_budget(
                 continue
             key = tl.slots[i].role != "fill"
             new = swapper.swap(
-                m.name, "jump_key" if key else "jump", 1.0, m.energy, keep_hit=key, avoid=_neighbours(tl, i)
+                m.name, "jump_key" if key else "jump", 1.0, m.energy, keep_hit=key, avoid=near.of(i)
             )
             if new is not None:
                 out.append(_swap(tl, i, new, why))
@@ -276,7 +285,7 @@ def _jump_budget(
             return out  # only travels (or moves with no stand-in) jump there: reported, not forced
 
 
-def _breaths(tl: Timeline, k: int, swapper: _Swapper, sr: StaminaRules) -> list[Decision]:
+def _breaths(tl: Timeline, k: int, swapper: _Swapper, sr: StaminaRules, near: _Neighbours) -> list[Decision]:
     info = swapper.info
     out: list[Decision] = []
     idx = _slots_of(tl, k)
@@ -291,7 +300,7 @@ def _breaths(tl: Timeline, k: int, swapper: _Swapper, sr: StaminaRules) -> list[
                 continue
             if info[s.move].energy <= sr.breath_energy:
                 break
-            new = swapper.swap(s.move, "breath", sr.breath_energy, sr.breath_energy, avoid=_neighbours(tl, i))
+            new = swapper.swap(s.move, "breath", sr.breath_energy, sr.breath_energy, avoid=near.of(i))
             if new is not None:
                 why = (
                     f"stamina: a breath after {sr.hard_run_counts} hard counts (energy ≥ "

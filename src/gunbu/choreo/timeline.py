@@ -10,7 +10,7 @@ from collections.abc import Callable
 
 import numpy as np
 
-from gunbu.choreo.model import MoveSlot
+from gunbu.choreo.model import MoveSlot, Origin
 
 
 class Timeline:
@@ -26,12 +26,14 @@ class Timeline:
     def free(self, dancer: int, start: int, end: int) -> bool:
         return 0 <= start < end <= self.n_counts and not self.busy[dancer, start:end].any()
 
-    def put(self, dancer: int, move: str, start: int, end: int, role: str, reason: str) -> None:
+    def put(
+        self, dancer: int, move: str, start: int, end: int, role: str, reason: str, origin: Origin = "plan"
+    ) -> None:
         self.busy[dancer, start:end] = True
         row = self.move_at[dancer]
         for c in range(start, end):
             row[c] = move
-        self.slots.append(MoveSlot(dancer, move, start, end, role, reason))
+        self.slots.append(MoveSlot(dancer, move, start, end, role, reason, origin))
 
     def put_many(
         self,
