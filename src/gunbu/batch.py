@@ -21,6 +21,7 @@ from dataclasses import asdict, dataclass
 from pathlib import Path
 from typing import Any
 
+from gunbu.about import version_text
 from gunbu.errors import GunbuError, InputError
 from gunbu.options import ShowOptions, check_options, parse_exports, parse_library
 from gunbu.progress import Progress
@@ -71,8 +72,6 @@ def options_dict(opts: ShowOptions) -> dict[str, Any]:
 
 def song_key(song: Path, opts: ShowOptions) -> str:
     """SHA-256 over the song file's bytes, the options and the Gunbu version and data: what a show is made from."""
-    from gunbu.about import version_text
-
     h = hashlib.sha256()
     try:
         with open(song, "rb") as f:
@@ -117,6 +116,7 @@ def write_manifest(folder: Path, doc: dict[str, Any]) -> None:
 
 def run_song(song: str, out: str, opts: dict[str, Any]) -> dict[str, Any]:
     """One song's show (the Ray task, also run in-process by tests): the manifest fields it knows."""
+    # The show pipeline (2 s to import) is loaded by the process that runs a song, not by the CLI.
     import gunbu.build
     from gunbu.pipeline import generate
 
@@ -182,7 +182,7 @@ class Batch:
 
 def start_ray(address: str | None, workers: int | None) -> Any:
     try:
-        import ray
+        import ray  # the optional dependency of gunbu[batch], loaded only to run a batch
     except ImportError:
         raise InputError(RAY_HINT) from None
     kw: dict[str, Any] = {"include_dashboard": False, "log_to_driver": False, "logging_level": "error"}
@@ -228,7 +228,7 @@ def run_batch(
 
 
 def _dispatch(ray: Any, batch: Batch, progress: Progress, workers: int | None) -> None:
-    from tqdm import tqdm
+    from tqdm import tqdm  # with ray, of gunbu[batch]
 
     task = ray.remote(num_cpus=1, max_retries=0)(run_song)
     opts = options_dict(batch.opts)

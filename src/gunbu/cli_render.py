@@ -34,6 +34,7 @@ def add_render_command(sub: Any, common: list[argparse.ArgumentParser]) -> None:
 
 
 def render_options(args: argparse.Namespace, characters: tuple[Path, ...]) -> Any:
+    # The video stage (Playwright, ffmpeg) is imported by the commands that render, as the other stages.
     from gunbu.export.video import RenderOptions, parse_camera, parse_size
 
     size = parse_size(getattr(args, "size", "1280x720"))

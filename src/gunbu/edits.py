@@ -86,7 +86,7 @@ def edits_schema() -> dict[str, Any]:
 
 def schema_errors(doc: object) -> list[str]:
     """Every field of ``doc`` that breaks the schema, as ``where: what`` (empty when valid)."""
-    import jsonschema
+    import jsonschema  # only to explain a file that fails the quick checks (jsonschema ~0.3 s)
 
     validator = jsonschema.Draft202012Validator(edits_schema())
     out = []

@@ -10,6 +10,7 @@ the CJK font.
 from __future__ import annotations
 
 import functools
+import logging
 import unicodedata
 from pathlib import Path
 
@@ -34,7 +35,7 @@ SHEET_FAMILY = "DejaVu Sans"  # matplotlib's own font, shipped with it: the shee
 @functools.cache
 def cjk_family() -> str | None:
     """The first CJK-capable family matplotlib can use here, registering its file when needed."""
-    from matplotlib import font_manager
+    from matplotlib import font_manager  # matplotlib (~1 s) only where a sheet is drawn
 
     known = {f.fname for f in font_manager.fontManager.ttflist}
     found: str | None = None
@@ -53,9 +54,7 @@ def cjk_family() -> str | None:
 
 def use_sheet_fonts() -> str | None:
     """Put the CJK family after the sheets' Latin font; returns it (None: there is none)."""
-    import logging
-
-    import matplotlib
+    import matplotlib  # only where a sheet is drawn
 
     # "findfont: Failed to find font weight bold for IPAGothic, now using 400": a face the font
     # does not have is drawn in the regular one, which is all the user needs to know.

@@ -7,6 +7,7 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from gunbu.errors import InputError
+from gunbu.export.characters import read_character
 from gunbu.formats import AUDIO_NAMES, is_audio
 from gunbu.genres import parse_style
 from gunbu.limits import MAX_SONG_S, check_recording
@@ -95,8 +96,6 @@ def check_options(opts: ShowOptions) -> None:
     if opts.midi is not None:
         check_song_path(opts.midi)
     if opts.characters:
-        from gunbu.export.characters import read_character
-
         for path in opts.characters:  # a wrong model fails now, not after the show is built
             read_character(path)
     if len(opts.names) > opts.dancers or any(not n or len(n) > 24 for n in opts.names):

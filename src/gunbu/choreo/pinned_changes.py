@@ -22,6 +22,7 @@ from gunbu.choreo.pinned_formations import (
     pinned_change,
 )
 from gunbu.choreo.sections import SectionDesign, design_at
+from gunbu.choreo.seeding import rng_for
 from gunbu.edits import FormationPin
 from gunbu.errors import InputError
 from gunbu.stage import Stage, Transition
@@ -194,6 +195,4 @@ def _featured_change(here: np.ndarray, pin: Pinned, ch: _ChooserLike) -> Transit
 
 
 def _rng(ch: _ChooserLike, pin: Pinned) -> np.random.Generator:
-    from gunbu.choreo.seeding import rng_for
-
     return rng_for(ch.seed, "pin", pin.ref, pin.start_count)

@@ -14,6 +14,7 @@ from importlib import resources
 from pathlib import Path
 
 from gunbu.errors import DataError, GunbuError, InputError
+from gunbu.export.characters import embed_characters
 from gunbu.formats import AUDIO_MIME, BROWSER_AUDIO_SUFFIXES
 
 SHOW_PLACEHOLDER = "__GUNBU_SHOW_JSON__"
@@ -96,8 +97,6 @@ def write_viewer(
         audio = _read_bytes(audio_path, "audio")
     html = fill_template(page, show_json, glb, audio, mime)
     if characters:
-        from gunbu.export.characters import embed_characters
-
         html = embed_characters(html, characters, n_dancers)
     try:
         html_path.write_text(html, encoding="utf-8")

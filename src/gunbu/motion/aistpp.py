@@ -23,7 +23,7 @@ from __future__ import annotations
 
 import re
 import zipfile
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from pathlib import Path
 
 import numpy as np
@@ -31,6 +31,7 @@ from scipy.spatial.transform import Rotation
 
 from gunbu.errors import InputError
 from gunbu.motion import bvh
+from gunbu.motion.footing import clean_feet
 from gunbu.motion.retarget import Retargeted, load_mapping, retarget
 from gunbu.motion.skeleton import END_SITES_M, SKELETON, Skeleton
 
@@ -287,10 +288,6 @@ def retarget_smpl(motion: SmplMotion, target: Skeleton = SKELETON) -> Retargeted
 
 def load_sequence(path: str | Path, target: Skeleton = SKELETON) -> Retargeted:
     """An AIST++ ``.npz`` on Gunbu's skeleton, feet cleaned: what ``gunbu retarget IN.npz`` writes."""
-    from dataclasses import replace
-
-    from gunbu.motion.footing import clean_feet
-
     raw = retarget_smpl(read_smpl_npz(path), target)
     feet = clean_feet(raw.root_pos, raw.rotations, raw.fps, target)
     return replace(raw, root_pos=feet.root_pos, rotations=feet.rotations)

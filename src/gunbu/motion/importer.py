@@ -24,6 +24,7 @@ import numpy as np
 from gunbu.destination import DestinationLock
 from gunbu.errors import InputError
 from gunbu.motion import bvh, segment
+from gunbu.motion.aistpp import load_sequence
 from gunbu.motion.clip import Clip
 from gunbu.motion.retarget import Retargeted, retarget
 from gunbu.motion.skeleton import SKELETON
@@ -65,8 +66,6 @@ def load_retargeted(path: str | Path) -> Retargeted:
     """Read a BVH file (or an AIST++ ``.npz`` of SMPL rotations) and retarget it to Gunbu's skeleton
     (InputError on bad files)."""
     if Path(path).suffix.lower() == ".npz":
-        from gunbu.motion.aistpp import load_sequence
-
         return load_sequence(path)
     skel, motion = bvh.read_bvh(path)
     return retarget(skel, motion)

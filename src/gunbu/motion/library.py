@@ -10,7 +10,6 @@ from functools import lru_cache
 from importlib import resources
 from importlib.util import find_spec
 from pathlib import Path
-from typing import TYPE_CHECKING
 
 import numpy as np
 import scipy
@@ -18,10 +17,8 @@ import scipy
 from gunbu.errors import InputError
 from gunbu.motion.clip import Clip, MoveTags
 from gunbu.motion.graph import MoveGraph
-
-if TYPE_CHECKING:
-    from gunbu.motion.movestore_table import MoveStore
-
+from gunbu.motion.movestore import read_store
+from gunbu.motion.movestore_table import MoveStore
 
 # The built-in libraries by name (Library.load): the authored keyframed moves and the motion-captured
 # AIST++ moves (issue 19; gunbu/data/moves/aist, built by scripts/build_move_library.py).
@@ -359,15 +356,11 @@ def _builtin() -> Library:
 
 def aist_store_dir() -> Path:
     """Where the AIST++ move store ships inside the package."""
-    from importlib import resources
-
     return Path(str(resources.files("gunbu") / "data" / "moves" / "aist"))
 
 
 @lru_cache(maxsize=2)
 def _aist(mirrors: bool) -> Library:
-    from gunbu.motion.movestore import read_store
-
     return Library(store=read_store(aist_store_dir(), mirrors=mirrors))
 
 

@@ -15,7 +15,11 @@ from scipy.spatial.transform import Rotation  # noqa: E402
 from gunbu.errors import InputError  # noqa: E402
 from gunbu.fonts import use_sheet_fonts  # noqa: E402
 from gunbu.motion.clip import Clip  # noqa: E402
-from gunbu.motion.library import Library  # noqa: E402
+from gunbu.motion.library import (
+    Library,  # noqa: E402
+    aist_store_dir,  # noqa: E402
+)
+from gunbu.motion.movestore import read_store  # noqa: E402
 from gunbu.motion.skeleton import SKELETON, Skeleton  # noqa: E402
 from gunbu.motion.travel import travel  # noqa: E402
 
@@ -123,9 +127,6 @@ def aist_pages(
     library: Library, genre: str | None = None, per_genre: int | None = None
 ) -> list[tuple[str, list[str]]]:
     """(title, move names) per page: one page per genre, a readable subset of each kind of move."""
-    from gunbu.motion.library import aist_store_dir
-    from gunbu.motion.movestore import read_store
-
     store = read_store(aist_store_dir())
     kinds = {n: str(store.info(n).get("kind", "")) for n in store.names()}
     genres = sorted({library.tags_of(n).genre or "" for n in library.names()} - {""})

@@ -186,6 +186,6 @@ def analyze(path: str | Path) -> MusicAnalysis:
 
 def analyze_with_midi(audio_path: str | Path, midi_path: str | Path) -> MusicAnalysis:
     """An audio recording with the MIDI of the same song: MIDI features on the recording's clock."""
-    from gunbu.music.audio import analyze_audio_with_midi
+    from gunbu.music.audio import analyze_audio_with_midi  # the audio front end: librosa, ~1 s
 
     return analyze_audio_with_midi(audio_path, analyze(midi_path))

@@ -40,6 +40,6 @@ def add_studio_parser(sub: Any, common: list[argparse.ArgumentParser]) -> None:
 
 
 def run_studio(args: argparse.Namespace, progress: Progress) -> None:
-    from gunbu.studio.serve import serve
+    from gunbu.studio.serve import serve  # uvicorn and Starlette only when the studio runs
 
     serve(args, progress)

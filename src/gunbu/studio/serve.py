@@ -23,7 +23,7 @@ def show_folder(args: argparse.Namespace, progress: Progress) -> tuple[Path, Pat
                 f"{target}: no show.json here; give a folder written by 'gunbu generate' or a song"
             )
         return target, None
-    from gunbu.pipeline import ShowOptions, check_song_path, generate
+    from gunbu.pipeline import ShowOptions, check_song_path, generate  # the stages (2 s): only for a song
 
     song = check_song_path(target)
     folder = Path(args.out) if args.out is not None else Path("out") / song.stem
@@ -39,7 +39,7 @@ def serve(args: argparse.Namespace, progress: Progress) -> None:
     if not 0 <= args.port <= 65535:
         raise InputError(f"--port must be 0..65535, got {args.port}")
     folder, song = show_folder(args, progress)
-    import uvicorn
+    import uvicorn  # after the folder is checked: a bad argument fails before the server loads
 
     from gunbu.studio.app import create_app, new_token
     from gunbu.studio.session import open_session

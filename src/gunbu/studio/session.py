@@ -10,12 +10,17 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
+from gunbu.build import SheetWriter, _write_scene
+from gunbu.choreo import Plan, plan
 from gunbu.edits import Edits, edits_to_dict, parse_edits, read_edits
 from gunbu.errors import InputError
+from gunbu.export import write_viewer
+from gunbu.lighting import design_lights, export_cues
 from gunbu.motion import Library
 from gunbu.music.model import MusicAnalysis
+from gunbu.show import bake, build_document, write_show_json
 from gunbu.show.document import read_show_json, replanned_document
-from gunbu.stage import Stage
+from gunbu.stage import Stage, patterns
 
 SAVE_DIR = ".studio-save"  # inside the show folder: the studio writes nowhere else
 PREVIEW_DIR = ".studio-preview"
@@ -65,8 +70,6 @@ class Session:
 
     def shapes(self) -> list[dict[str, Any]]:
         """The formation patterns for this group (name, shape, places), for the page's thumbnails."""
-        from gunbu.stage import patterns
-
         return [
             {
                 "name": f.pattern,
@@ -78,8 +81,6 @@ class Session:
 
     def replan(self, doc: object) -> dict[str, Any]:
         """The show planned again around the pins of ``doc`` (InputError naming a bad field or pin)."""
-        from gunbu.choreo import plan
-
         edits = parse_edits(doc, "edits")
         with self.lock:
             p = plan(self.music, self.n_dancers, self.library, self.stage, self.seed, edits=edits)
@@ -129,7 +130,7 @@ class Session:
 
 def write_folder(
     folder: Path,
-    plan: Any,
+    plan: Plan,
     library: Library,
     show: dict[str, Any],
     audio_from: Path | None = None,
@@ -138,11 +139,6 @@ def write_folder(
     """Bake, light and write the show of ``plan`` over ``folder``'s files, through a scratch folder
     inside it (each file replaced whole, so a failure leaves the last saved show). ``audio_from``: the
     folder holding the show's audio (default ``folder``); ``sheets=False`` skips formations.pdf/png."""
-    from gunbu.build import SheetWriter, _write_scene
-    from gunbu.export import write_viewer
-    from gunbu.lighting import design_lights, export_cues
-    from gunbu.show import bake, build_document, write_show_json
-
     tmp = folder / SAVE_DIR
     shutil.rmtree(tmp, ignore_errors=True)
     tmp.mkdir(parents=True)
