@@ -127,18 +127,19 @@ def _add_show_options(p: argparse.ArgumentParser) -> None:
 def generate_command(args: argparse.Namespace, progress: Progress) -> None:
     """``gunbu generate SONG …`` and ``gunbu demo …``."""
     from gunbu.export.characters import parse_characters
-    from gunbu.options import parse_exports
+    from gunbu.options import parse_exports, parse_library
     from gunbu.pipeline import ShowOptions, generate, generate_demo
 
     characters = parse_characters(args.character, args.characters)
     render = render_options(args, characters) if args.video else None
+    library, library_dir = parse_library(args.library)
     opts = ShowOptions(
         dancers=args.dancers,
         seed=args.seed,
         fps=args.fps,
         lights=args.lights == "on",
-        library=builtin_library(args.library) or "aist",
-        library_dir=None if builtin_library(args.library, None) else Path(args.library),
+        library=library,
+        library_dir=library_dir,
         style=args.style,
         audio=args.audio,
         audio_offset_s=args.audio_offset,
@@ -161,13 +162,6 @@ def generate_command(args: argparse.Namespace, progress: Progress) -> None:
         from gunbu.export.video import render_video
 
         render_video(out, out / "show.mp4", render, progress)
-
-
-def builtin_library(value: str | None, folder: str | None = "aist") -> str | None:
-    """``--library``'s built-in name: aist or keyframed; a folder (or nothing) dances ``folder``."""
-    if value is None:
-        return folder or "aist"
-    return value if value in ("aist", "keyframed") and not Path(value).is_dir() else folder
 
 
 def evaluate_command(args: argparse.Namespace, progress: Progress) -> None:
