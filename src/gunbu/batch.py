@@ -9,6 +9,7 @@ show is there and was made from the same song file, options and Gunbu (the entry
 
 from __future__ import annotations
 
+import argparse
 import hashlib
 import json
 import os
@@ -16,7 +17,7 @@ import shutil
 import sys
 import tempfile
 import time
-from collections.abc import Iterable
+from collections.abc import Callable, Iterable
 from dataclasses import asdict, dataclass
 from pathlib import Path
 from typing import Any
@@ -264,7 +265,9 @@ def _dispatch(ray: Any, batch: Batch, progress: Progress, workers: int | None) -
     bar.close()
 
 
-def add_parser(sub: Any, common: list[Any], dancers: Any, fps: Any) -> None:
+def add_parser(
+    sub: Any, common: list[argparse.ArgumentParser], dancers: Callable[[str], int], fps: Callable[[str], int]
+) -> None:
     """The ``gunbu batch`` command's arguments (``cli`` passes its validators)."""
     p = sub.add_parser(
         "batch",
@@ -302,7 +305,7 @@ def add_parser(sub: Any, common: list[Any], dancers: Any, fps: Any) -> None:
     p.add_argument("--workers", type=int, metavar="K", help="songs at once (default: every core)")
 
 
-def command(args: Any, progress: Progress, stage: tuple[float, float] | None) -> None:
+def command(args: argparse.Namespace, progress: Progress, stage: tuple[float, float] | None) -> None:
     """``gunbu batch``: check the arguments, run, print the summary; Ctrl-C stops with the manifest kept."""
     paths = list(args.songs) + (read_song_list(args.list) if args.list else [])
     if args.workers is not None and args.workers < 1:

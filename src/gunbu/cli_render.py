@@ -5,10 +5,13 @@ from __future__ import annotations
 
 import argparse
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 from gunbu.errors import InputError
 from gunbu.progress import Progress
+
+if TYPE_CHECKING:
+    from gunbu.export.video import RenderOptions
 
 
 def add_character_options(p: argparse.ArgumentParser) -> None:
@@ -33,7 +36,7 @@ def add_render_command(sub: Any, common: list[argparse.ArgumentParser]) -> None:
     add_character_options(p)
 
 
-def render_options(args: argparse.Namespace, characters: tuple[Path, ...]) -> Any:
+def render_options(args: argparse.Namespace, characters: tuple[Path, ...]) -> RenderOptions:
     # The video stage (Playwright, ffmpeg) is imported by the commands that render, as the other stages.
     from gunbu.export.video import RenderOptions, parse_camera, parse_size
 

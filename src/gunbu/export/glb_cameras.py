@@ -16,8 +16,10 @@ from typing import Any
 import numpy as np
 import pygltflib as g
 
+from gunbu.choreo.model import Plan
 from gunbu.export.framing import FramingParams, frame_extent, framing_params, section_framing
 from gunbu.lighting.rig import look_rotation
+from gunbu.show import BakedShow
 
 Z_NEAR_M, Z_FAR_M = 0.1, 200.0
 
@@ -55,7 +57,7 @@ def _top_view(width_m: float, depth_m: float, p: FramingParams) -> tuple[np.ndar
     return np.array([0.0, height, depth_m * 0.18]), np.zeros(3)
 
 
-def add_cameras(gltf: g.GLTF2, buf: Any, anim: g.Animation, baked: Any, plan: Any) -> list[int]:
+def add_cameras(gltf: g.GLTF2, buf: Any, anim: g.Animation, baked: BakedShow, plan: Plan) -> list[int]:
     """Add the three camera nodes (and the section camera's channels to ``anim``); return the nodes."""
     p = framing_params()
     width, depth = float(plan.stage.width_m), float(plan.stage.depth_m)
