@@ -64,7 +64,8 @@ def test_the_video_has_the_shows_length_size_and_sound(show_dir: Path, tmp_path:
     streams = {s["codec_type"]: s for s in probe["streams"]}
     assert streams["video"]["codec_name"] == "h264"
     assert (streams["video"]["width"], streams["video"]["height"]) == (1280, 720)
-    assert streams["video"]["pix_fmt"] == "yuv420p"
+    # 8-bit 4:2:0; the page's encoder keeps the canvas's full range and says so (yuvj420p, BT.709).
+    assert streams["video"]["pix_fmt"] in ("yuv420p", "yuvj420p")
     assert streams["audio"]["codec_name"] == "aac"
     duration_s = json.loads((show_dir / "show.json").read_text())["duration_s"]
     assert abs(float(probe["format"]["duration"]) - duration_s) <= 1 / fps + 1e-3

@@ -152,7 +152,7 @@ async function init(): Promise<void> {
       troupe.chooseDetail(camera);
       renderer.render(scene, camera);
     };
-    window.__gunbuRender = createRenderApi(render, show.duration_s, renderer.domElement, draw);
+    window.__gunbuRender = await createRenderApi(render, show.duration_s, renderer.domElement, draw);
     $('loading').classList.add('hidden');
     return;
   }

@@ -2,11 +2,13 @@
 
 The page is the show's own viewer (the built template filled from show.json and scene.glb, with the
 characters of ``--character`` when given) in its render mode (``viewer/src/render.ts``): it draws
-nothing by itself; each call steps the show clock to the next frames, renders them at the asked size
-and camera and hands them out as JPEG, so no frame is dropped however slow the machine. The frames
-go to ffmpeg as an MJPEG stream (JPEG keeps the transfer out of the browser small: raw RGBA
-through ``readPixels`` moved 3.7 MB a 720p frame and reached 11 fps), which encodes H.264 (yuv420p,
-``+faststart``) with the show's audio as AAC, cut to the exact length of the frames.
+nothing by itself; each call steps the show clock to the next frames and renders them at the asked
+size and camera, so no frame is dropped however slow the machine. The page encodes them as H.264
+itself (WebCodecs, when the browser has an encoder: Debian's Chromium has one) and hands out the
+stream, which ffmpeg copies into the MP4 beside the show's audio as AAC, cut to the exact length of
+the frames. That spends about a third less CPU a frame than handing out JPEGs for ffmpeg to decode
+and encode with x264 (docs/EXPORTS.md, measured); the JPEG way stays for browsers without an
+encoder and for several browsers taking turns (``workers``), whose frames meet only in ffmpeg.
 
 Nothing is left behind on failure: the video is written to a hidden file beside the output and
 moved into place only when ffmpeg has finished.
@@ -69,6 +71,8 @@ class RenderOptions:
     # Browsers rendering in turn, batch by batch, each with its own software GL process (for machines
     # with cores to spare: on the busy 2-core machine two were no faster than one).
     workers: int = 1
+    # 'h264': encoded in the page when the browser can (one browser only); 'jpeg': frames for x264.
+    capture: str = "h264"
 
 
 def parse_camera(text: str, n_dancers: int | None = None) -> str:
@@ -135,11 +139,17 @@ def _audio_args(show_dir: Path, show: dict[str, Any], start_s: float = 0.0) -> l
     return [*shift, "-i", str(show_dir / str(audio["file"]))]
 
 
-def ffmpeg_command(ffmpeg: str, fps: int, n_frames: int, audio_args: Sequence[str], out: Path) -> list[str]:
-    """MJPEG frames on stdin (and the sound) → H.264 + AAC MP4, exactly ``n_frames / fps`` long."""
+def ffmpeg_command(
+    ffmpeg: str, fps: int, n_frames: int, audio_args: Sequence[str], out: Path, capture: str = "jpeg"
+) -> list[str]:
+    """Frames on stdin (an H.264 stream, copied, or MJPEG, encoded with x264) and the sound →
+    H.264 + AAC MP4, exactly ``n_frames / fps`` long."""
     cmd = [ffmpeg, "-hide_banner", "-loglevel", "error", "-y"]
-    cmd += ["-f", "image2pipe", "-framerate", str(fps), "-c:v", "mjpeg", "-i", "-", *audio_args]
-    cmd += ["-map", "0:v:0", *X264, "-r", str(fps)]
+    if capture == "h264":
+        cmd += ["-f", "h264", "-framerate", str(fps), "-i", "-", *audio_args, "-map", "0:v:0", "-c:v", "copy"]
+    else:
+        cmd += ["-f", "image2pipe", "-framerate", str(fps), "-c:v", "mjpeg", "-i", "-", *audio_args]
+        cmd += ["-map", "0:v:0", *X264, "-r", str(fps)]
     if audio_args:
         cmd += ["-map", "1:a:0", "-c:a", "aac", "-b:a", "192k"]
     cmd += ["-t", f"{n_frames / fps:.6f}", "-movflags", "+faststart", "-f", "mp4", str(out)]
@@ -174,6 +184,8 @@ class _Bar:
 KICK = "([a, n]) => { window.__gunbuJob = new Promise((r) => setTimeout(() => r(window.__gunbuRender.frames(a, n)), 0)); }"
 # … and collect it.
 COLLECT = "() => window.__gunbuJob"
+# The H.264 stream's last chunks (the JPEG pages give none).
+FINISH = "() => window.__gunbuRender.finish()"
 
 
 def _frames_to_ffmpeg(
@@ -200,6 +212,7 @@ def _frames_to_ffmpeg(
     writer = threading.Thread(target=feed, daemon=True)
     writer.start()
     starts = frames_wanted[::BATCH]
+    sent = 0
     try:
         for group in range(0, len(starts), len(pages)):
             if failure:
@@ -211,13 +224,22 @@ def _frames_to_ffmpeg(
             for page, a, n in batches:
                 page.evaluate(KICK, [a, n])
             for page, a, n in batches:
-                frames.put([base64.b64decode(b) for b in page.evaluate(COLLECT)])
+                got = page.evaluate(COLLECT)
+                sent += len(got)
+                frames.put([base64.b64decode(b) for b in got])
                 bar.update(a + n - frames_wanted.start)
+        if not failure:
+            for page in pages:
+                got = page.evaluate(FINISH)
+                sent += len(got)
+                frames.put([base64.b64decode(b) for b in got])
     finally:
         frames.put(None)
         writer.join()
     if failure:
         raise GunbuError(f"ffmpeg stopped taking frames ({failure[0]})")
+    if sent != len(frames_wanted):
+        raise GunbuError(f"the browser gave {sent} frames of {len(frames_wanted)}")
 
 
 def _open_page(context: Any, html: Path, opts: RenderOptions) -> tuple[Any, int]:
@@ -225,7 +247,8 @@ def _open_page(context: Any, html: Path, opts: RenderOptions) -> tuple[Any, int]
     errors: list[str] = []
     page.on("pageerror", lambda e: errors.append(str(e)))
     w, h = opts.size
-    query = f"?render=1&width={w}&height={h}&fps={opts.fps}&camera={opts.camera}"
+    capture = opts.capture if opts.workers <= 1 else "jpeg"
+    query = f"?render=1&width={w}&height={h}&fps={opts.fps}&camera={opts.camera}&capture={capture}"
     page.goto(html.as_uri() + query)
     page.wait_for_function(
         "() => window.__gunbuRender || !document.getElementById('error').classList.contains('hidden')",
@@ -306,7 +329,8 @@ def _render(
             )
             progress.info(f"rendering {len(wanted)} frames at {w}x{h}, {opts.fps} fps, camera {opts.camera}")
             audio = _audio_args(show_dir, show, first / opts.fps)
-            cmd = ffmpeg_command(ffmpeg, opts.fps, len(wanted), audio, partial)
+            capture = str(pages[0].evaluate("() => window.__gunbuRender.capture"))
+            cmd = ffmpeg_command(ffmpeg, opts.fps, len(wanted), audio, partial, capture)
             with subprocess.Popen(cmd, stdin=subprocess.PIPE, stderr=subprocess.PIPE) as proc:
                 try:
                     _frames_to_ffmpeg(pages, proc, wanted, _Bar(progress, len(wanted)))
