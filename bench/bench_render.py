@@ -3,6 +3,7 @@ sizes and times of the exports for a 7-dancer show of the built-in 3-minute demo
 
     .venv/bin/python bench/bench_render.py                 # prints the '## Render' section
     .venv/bin/python bench/bench_render.py --seconds 20    # render a longer part of the show
+    .venv/bin/python bench/bench_render.py --capture jpeg  # the JPEG + x264 way, for comparison
 
 The show (``gunbu demo --dancers 7``) is generated once into out/bench-render. The render of a part
 of it (from the first chorus, where every dancer dances and the beams move) is timed with the CPU
@@ -104,12 +105,12 @@ class DescendantCpu:
         return sum(self.seen.values())
 
 
-def timed_render(size: tuple[int, int], start_s: float, seconds: float) -> dict:
+def timed_render(size: tuple[int, int], start_s: float, seconds: float, capture: str) -> dict:
     """Render a part of the show; wall time, and CPU time of this process and its descendants."""
     sys.path.insert(0, str(REPO / "src"))
     from gunbu.export.video import RenderOptions, render_video
 
-    opts = RenderOptions(size=size, start_s=start_s, length_s=seconds)
+    opts = RenderOptions(size=size, start_s=start_s, length_s=seconds, capture=capture)
     t0, own0 = time.perf_counter(), time.process_time()
     with DescendantCpu() as children, contextlib.redirect_stdout(sys.stderr):
         render_video(SHOW_DIR, SHOW_DIR / "bench.mp4", opts)
@@ -138,6 +139,10 @@ def main() -> int:
 
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--seconds", type=float, default=8.0, help="seconds of video rendered per size")
+    ap.add_argument(
+        "--capture", choices=("h264", "jpeg"), default="h264",
+        help="h264: encoded in the page (the default of gunbu render); jpeg: JPEG frames for x264",
+    )  # fmt: skip
     args = ap.parse_args()
     print("## Render\n")
     try:
@@ -147,7 +152,10 @@ def main() -> int:
         # Each size twice, 1 s and --seconds: the difference is the steady rate, without the start
         # of the browser and the loading of the show (a few seconds of CPU either way).
         runs = {
-            size: (timed_render(size, start, 1.0), timed_render(size, start, args.seconds))
+            size: (
+                timed_render(size, start, 1.0, args.capture),
+                timed_render(size, start, args.seconds, args.capture),
+            )
             for size in ((1280, 720), (1920, 1080))
         }
         load1 = os.getloadavg()[0]
@@ -156,9 +164,10 @@ def main() -> int:
         return 0
     duration = json.loads((SHOW_DIR / "show.json").read_text())["duration_s"]
     print(
-        f"Command: `.venv/bin/python bench/bench_render.py --seconds {args.seconds:g}`. Show: built-in demo "
-        f"song `long` ({duration:.0f} s), 7 dancers, 10 spots; {args.seconds:g} s of video from the first "
-        f"chorus at 30 fps, H.264 + AAC; {os.cpu_count()} cores, 1-minute load average {load0:.1f} at the "
+        f"Command: `.venv/bin/python bench/bench_render.py --seconds {args.seconds:g} --capture "
+        f"{args.capture}`. Show: built-in demo song `long` ({duration:.0f} s), 7 dancers, 10 spots; "
+        f"{args.seconds:g} s of video from the first chorus at 30 fps, H.264 "
+        f"({'encoded in the page' if args.capture == 'h264' else 'JPEG frames, x264'}) + AAC; {os.cpu_count()} cores, 1-minute load average {load0:.1f} at the "
         f"start and {load1:.1f} at the end (other jobs share the machine).\n"
     )
     print(

@@ -124,10 +124,18 @@ def test_missing_chromium_is_one_error_line_saying_how_to_install(
     show_dir: Path, tmp_path: Path, monkeypatch: pytest.MonkeyPatch, capsys
 ) -> None:
     monkeypatch.setattr(video.shutil, "which", lambda name: "/usr/bin/ffmpeg" if name == "ffmpeg" else None)
-    monkeypatch.setenv("GUNBU_CHROMIUM", str(tmp_path / "no-such-chromium"))
+    monkeypatch.delenv("GUNBU_CHROMIUM", raising=False)
     code = main(["render", str(show_dir), "--out", str(tmp_path / "v.mp4")])
     err = capsys.readouterr().err.strip().splitlines()
     assert code == 2 and len(err) == 1 and "apt-get install chromium" in err[0]
+    # A GUNBU_CHROMIUM that names no file is that error, not a missing Chromium.
+    monkeypatch.setenv("GUNBU_CHROMIUM", str(tmp_path / "no-such-chromium"))
+    assert main(["render", str(show_dir), "--out", str(tmp_path / "v.mp4")]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and err[0].startswith(
+        f"gunbu: error: GUNBU_CHROMIUM={tmp_path / 'no-such-chromium'}"
+    )
+    assert not (tmp_path / "v.mp4").exists()
 
 
 def test_a_folder_without_a_show_is_refused(tmp_path: Path, capsys) -> None:

@@ -98,10 +98,11 @@ def _tools() -> tuple[str, str, Any]:
     ffmpeg = shutil.which("ffmpeg")
     if ffmpeg is None:
         raise InputError("ffmpeg is not installed; install it with 'apt-get install ffmpeg' (Debian/Ubuntu)")
-    chromium = (
-        os.environ.get("GUNBU_CHROMIUM") or shutil.which("chromium") or shutil.which("chromium-browser")
-    )
-    if chromium is None or not Path(chromium).exists():
+    asked = os.environ.get("GUNBU_CHROMIUM")
+    if asked and not Path(asked).is_file():
+        raise InputError(f"GUNBU_CHROMIUM={asked}: no such program; point it at a Chromium or Chrome binary")
+    chromium = asked or shutil.which("chromium") or shutil.which("chromium-browser")
+    if chromium is None:
         raise InputError(
             "Chromium is not installed; install it with 'apt-get install chromium' (Debian/Ubuntu) "
             "or point GUNBU_CHROMIUM at a Chromium or Chrome binary"
