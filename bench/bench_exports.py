@@ -1,5 +1,5 @@
-"""Benchmark of the creators' exports (issue 15): MMD motion and camera, the QLC+ workspace and the
-scene's cameras, for a 4-minute song with 7 dancers.
+"""Benchmark of the creators' exports (issue 15): MMD motion and camera, VRM Animation, the QLC+
+workspace and the scene's cameras, for a 4-minute song with 7 dancers.
 
     .venv/bin/python bench/bench_exports.py     # prints the '## Exports' section of docs/BENCHMARKS.md
 
@@ -91,6 +91,7 @@ def main() -> int:
     from gunbu.export import write_dancer_bvh, write_glb
     from gunbu.export.glb import build_gltf
     from gunbu.export.vmd import MMD_BONES, write_camera_vmd, write_dancer_vmd
+    from gunbu.export.vrma import write_vrma
     from gunbu.lighting import export_cues
     from gunbu.lighting.qxw import export_qxw
 
@@ -104,6 +105,10 @@ def main() -> int:
             for k in range(N_DANCERS):
                 write_dancer_vmd(baked, k, tmp / "dancers" / f"{k + 1:02d}.vmd")
 
+        def vrmas() -> None:
+            for k in range(N_DANCERS):
+                write_vrma(baked, k, tmp / "dancers" / f"{k + 1:02d}.vrma")
+
         def bvhs() -> None:
             for k in range(N_DANCERS):
                 write_dancer_bvh(baked, k, tmp / "dancers" / f"{k + 1:02d}.bvh")
@@ -111,6 +116,7 @@ def main() -> int:
         log("writing the exports …")
         for name, fn in (
             ("dancers/*.vmd (7 dancers)", vmds),
+            ("dancers/*.vrma (7 dancers)", vrmas),
             ("camera.vmd", lambda: write_camera_vmd(baked, tmp / "camera.vmd")),
             ("lights.csv", lambda: export_cues(lights, tmp)),
             ("lights.qxw", lambda: export_qxw(lights, tmp, music.duration_s)),
@@ -121,6 +127,7 @@ def main() -> int:
             rows.append((name, wall, cpu))
             log(f"  {name}: {wall:.2f} s")
         vmd_sizes = [p.stat().st_size / 1e6 for p in sorted((tmp / "dancers").glob("*.vmd"))]
+        vrma_sizes = [p.stat().st_size / 1e6 for p in sorted((tmp / "dancers").glob("*.vrma"))]
         bvh_mb = sum(p.stat().st_size for p in (tmp / "dancers").glob("*.bvh")) / 1e6
         # a dancer's VMD: 54 header bytes, 111 per key, four empty 4-byte counts
         keys = sum((p.stat().st_size - 70) // 111 for p in (tmp / "dancers").glob("*.vmd"))
@@ -131,6 +138,7 @@ def main() -> int:
         error = round_trip_cm(baked, tmp / "dancers")
         size = {
             "dancers/*.vmd (7 dancers)": f"{sum(vmd_sizes):.1f} MB ({min(vmd_sizes):.2f}–{max(vmd_sizes):.2f} MB each)",
+            "dancers/*.vrma (7 dancers)": f"{sum(vrma_sizes):.1f} MB ({min(vrma_sizes):.2f}–{max(vrma_sizes):.2f} MB each)",
             "camera.vmd": f"{(tmp / 'camera.vmd').stat().st_size / 1e3:.1f} kB",
             "lights.csv": f"{(tmp / 'lights.csv').stat().st_size / 1e3:.0f} kB",
             "lights.qxw": f"{(tmp / 'lights.qxw').stat().st_size / 1e3:.0f} kB",

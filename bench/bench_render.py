@@ -64,6 +64,7 @@ class DescendantCpu:
 
     def __init__(self) -> None:
         self.seen: dict[int, float] = {}
+        self.kind: dict[int, str] = {}
         self.stop = threading.Event()
         self.thread = threading.Thread(target=self._run, daemon=True)
         self.tick = os.sysconf("SC_CLK_TCK")
@@ -87,6 +88,8 @@ class DescendantCpu:
                 p = parents.get(p, 0)
             if p == me and pid != me:
                 self.seen[pid] = max(self.seen.get(pid, 0.0), c)
+                if pid not in self.kind:
+                    self.kind[pid] = process_kind(pid)
 
     def _run(self) -> None:
         while not self.stop.wait(0.5):
@@ -104,6 +107,25 @@ class DescendantCpu:
     def seconds(self) -> float:
         return sum(self.seen.values())
 
+    def by_kind(self) -> dict[str, float]:
+        out: dict[str, float] = {}
+        for pid, c in self.seen.items():
+            out[self.kind.get(pid, "other")] = out.get(self.kind.get(pid, "other"), 0.0) + c
+        return out
+
+
+def process_kind(pid: int) -> str:
+    """Chromium's process type (gpu-process: SwiftShader's drawing; renderer: the page and its
+    encoder), ffmpeg, or other (the browser process, Playwright's driver)."""
+    try:
+        args = Path(f"/proc/{pid}/cmdline").read_bytes().split(b"\0")
+    except OSError:
+        return "other"
+    kind = next((a[7:].decode() for a in args if a.startswith(b"--type=")), "")
+    if kind in ("gpu-process", "renderer"):
+        return kind
+    return "ffmpeg" if Path(args[0].decode(errors="replace")).name == "ffmpeg" else "other"
+
 
 def timed_render(size: tuple[int, int], start_s: float, seconds: float, capture: str) -> dict:
     """Render a part of the show; wall time, and CPU time of this process and its descendants."""
@@ -117,7 +139,9 @@ def timed_render(size: tuple[int, int], start_s: float, seconds: float, capture:
     wall = time.perf_counter() - t0
     cpu = children.seconds + time.process_time() - own0
     frames = int(seconds * 30)
-    return {"wall_s": wall, "cpu_s": cpu, "frames": frames, "fps": frames / wall}
+    kinds = children.by_kind()
+    kinds["other"] = kinds.get("other", 0.0) + time.process_time() - own0
+    return {"wall_s": wall, "cpu_s": cpu, "frames": frames, "fps": frames / wall, "kinds": kinds}
 
 
 def export_sizes() -> list[tuple[str, str]]:
@@ -171,19 +195,24 @@ def main() -> int:
         f"start and {load1:.1f} at the end (other jobs share the machine).\n"
     )
     print(
-        "| size | frames/s, wall (steady) | CPU ms per frame (steady) | frames/s on one free core | "
-        "start-up, wall / CPU | 4-min 720p30 projected (wall) | target |"
+        "| size | frames/s, wall (steady) | CPU ms per frame (steady) | of which GPU process / page / "
+        "ffmpeg / other | frames/s on one free core | start-up, wall / CPU | 4-min 720p30 projected "
+        "(wall) | target |"
     )
-    print("|---|---:|---:|---:|---:|---:|---|")
+    print("|---|---:|---:|---:|---:|---:|---:|---|")
     for (w, h), (short, long) in runs.items():
         frames = long["frames"] - short["frames"]
         wall = (long["wall_s"] - short["wall_s"]) / frames
         cpu = (long["cpu_s"] - short["cpu_s"]) / frames
+        parts = " / ".join(
+            f"{1000 * (long['kinds'].get(k, 0.0) - short['kinds'].get(k, 0.0)) / frames:.0f}"
+            for k in ("gpu-process", "renderer", "ffmpeg", "other")
+        )
         start_wall, start_cpu = short["wall_s"] - 30 * wall, short["cpu_s"] - 30 * cpu
         projected = start_wall + 240 * 30 * wall
         target = f"≤ 480 s: {'met' if projected <= 480 else 'not met'}" if h == 720 else ""
         print(
-            f"| {w}×{h} | {1 / wall:.1f} | {1000 * cpu:.0f} | {1 / cpu:.1f} | "
+            f"| {w}×{h} | {1 / wall:.1f} | {1000 * cpu:.0f} | {parts} | {1 / cpu:.1f} | "
             f"{start_wall:.0f} s / {start_cpu:.0f} s | {projected:.0f} s | {target} |"
         )
     export_s = next((v for k, v in generated["steps"].items() if "vrma" in k), float("nan"))
