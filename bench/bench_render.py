@@ -88,7 +88,7 @@ class DescendantCpu:
                 p = parents.get(p, 0)
             if p == me and pid != me:
                 self.seen[pid] = max(self.seen.get(pid, 0.0), c)
-                if pid not in self.kind:
+                if self.kind.get(pid, "other") == "other":  # a zygote's child may not be renamed yet
                     self.kind[pid] = process_kind(pid)
 
     def _run(self) -> None:
@@ -118,13 +118,15 @@ def process_kind(pid: int) -> str:
     """Chromium's process type (gpu-process: SwiftShader's drawing; renderer: the page and its
     encoder), ffmpeg, or other (the browser process, Playwright's driver)."""
     try:
-        args = Path(f"/proc/{pid}/cmdline").read_bytes().split(b"\0")
+        # Chromium rewrites its command line as one string: look for the switch anywhere in it.
+        line = Path(f"/proc/{pid}/cmdline").read_bytes().replace(b"\0", b" ").decode(errors="replace")
     except OSError:
         return "other"
-    kind = next((a[7:].decode() for a in args if a.startswith(b"--type=")), "")
-    if kind in ("gpu-process", "renderer"):
-        return kind
-    return "ffmpeg" if Path(args[0].decode(errors="replace")).name == "ffmpeg" else "other"
+    found = re.search(r"--type=([\w-]+)", line)
+    if found and found.group(1) in ("gpu-process", "renderer"):
+        return found.group(1)
+    args = line.split()
+    return "ffmpeg" if args and Path(args[0]).name == "ffmpeg" else "other"
 
 
 def timed_render(size: tuple[int, int], start_s: float, seconds: float, capture: str) -> dict:
