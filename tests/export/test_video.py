@@ -189,7 +189,8 @@ def test_generate_with_video_renders_show_mp4_into_the_show_folder(
 @pytest.mark.browser
 @needs_render
 def test_two_browsers_taking_turns_give_the_same_frames_as_one(show_dir: Path, tmp_path: Path) -> None:
-    """The follow camera is smoothed frame to frame: a page that skips frames still poses them."""
+    """The follow camera is smoothed frame to frame: a page that skips frames still poses them. One
+    browser encodes H.264 in the page, two hand JPEGs to x264: the same pictures either way."""
     import numpy as np
 
     def frames(workers: int) -> np.ndarray:
