@@ -135,14 +135,16 @@ def timed_render(size: tuple[int, int], start_s: float, seconds: float, capture:
     from gunbu.export.video import RenderOptions, render_video
 
     opts = RenderOptions(size=size, start_s=start_s, length_s=seconds, capture=capture)
-    t0, own0 = time.perf_counter(), time.process_time()
+    # This thread's CPU only: the /proc sampler's own thread is the benchmark, not the render.
+    t0, own0 = time.perf_counter(), time.thread_time()
     with DescendantCpu() as children, contextlib.redirect_stdout(sys.stderr):
         render_video(SHOW_DIR, SHOW_DIR / "bench.mp4", opts)
     wall = time.perf_counter() - t0
-    cpu = children.seconds + time.process_time() - own0
+    own = time.thread_time() - own0
+    cpu = children.seconds + own
     frames = int(seconds * 30)
     kinds = children.by_kind()
-    kinds["other"] = kinds.get("other", 0.0) + time.process_time() - own0
+    kinds["other"] = kinds.get("other", 0.0) + own
     return {"wall_s": wall, "cpu_s": cpu, "frames": frames, "fps": frames / wall, "kinds": kinds}
 
 
