@@ -109,6 +109,20 @@ def test_a_failed_render_leaves_no_video(
     assert list(tmp_path.iterdir()) == []
 
 
+@pytest.mark.browser
+@needs_render
+def test_a_page_that_fails_mid_render_is_one_error_line_and_no_video(
+    show_dir: Path, tmp_path: Path, monkeypatch: pytest.MonkeyPatch, capsys
+) -> None:
+    monkeypatch.setattr(video, "FINISH", "() => { throw new Error('the encoder broke'); }")
+    out = tmp_path / "v.mp4"
+    code = main(["render", str(show_dir), "--out", str(out), "--fps", "2"])
+    err = [line for line in capsys.readouterr().err.splitlines() if "error" in line]  # not the bar
+    assert code == 2 and len(err) == 1
+    assert err[0] == "gunbu: error: Chromium stopped rendering: Error: the encoder broke"
+    assert list(tmp_path.iterdir()) == []
+
+
 def test_missing_ffmpeg_is_one_error_line_saying_how_to_install(
     show_dir: Path, tmp_path: Path, monkeypatch: pytest.MonkeyPatch, capsys
 ) -> None:

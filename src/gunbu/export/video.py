@@ -20,6 +20,7 @@ import base64
 import json
 import os
 import queue
+import re
 import shutil
 import subprocess
 import tempfile
@@ -335,8 +336,11 @@ def _render(
             with subprocess.Popen(cmd, stdin=subprocess.PIPE, stderr=subprocess.PIPE) as proc:
                 try:
                     _frames_to_ffmpeg(pages, proc, wanted, _Bar(progress, len(wanted)))
-                except BaseException:
+                except BaseException as e:
                     proc.kill()
+                    if type(e).__module__.startswith("playwright"):  # the page failed or the browser died
+                        why = re.sub(r"^\w+\.\w+: ", "", str(e).splitlines()[0])  # "Page.evaluate: …"
+                        raise GunbuError(f"Chromium stopped rendering: {why}") from None
                     raise
                 err = proc.stderr.read().decode("utf-8", "replace") if proc.stderr else ""
                 if proc.wait() != 0:
