@@ -64,7 +64,8 @@ def test_the_video_has_the_shows_length_size_and_sound(show_dir: Path, tmp_path:
     streams = {s["codec_type"]: s for s in probe["streams"]}
     assert streams["video"]["codec_name"] == "h264"
     assert (streams["video"]["width"], streams["video"]["height"]) == (1280, 720)
-    assert streams["video"]["pix_fmt"] == "yuv420p"
+    # 8-bit 4:2:0; the page's encoder keeps the canvas's full range and says so (yuvj420p, BT.709).
+    assert streams["video"]["pix_fmt"] in ("yuv420p", "yuvj420p")
     assert streams["audio"]["codec_name"] == "aac"
     duration_s = json.loads((show_dir / "show.json").read_text())["duration_s"]
     assert abs(float(probe["format"]["duration"]) - duration_s) <= 1 / fps + 1e-3
@@ -108,6 +109,20 @@ def test_a_failed_render_leaves_no_video(
     assert list(tmp_path.iterdir()) == []
 
 
+@pytest.mark.browser
+@needs_render
+def test_a_page_that_fails_mid_render_is_one_error_line_and_no_video(
+    show_dir: Path, tmp_path: Path, monkeypatch: pytest.MonkeyPatch, capsys
+) -> None:
+    monkeypatch.setattr(video, "FINISH", "() => { throw new Error('the encoder broke'); }")
+    out = tmp_path / "v.mp4"
+    code = main(["render", str(show_dir), "--out", str(out), "--fps", "2"])
+    err = [line for line in capsys.readouterr().err.splitlines() if "error" in line]  # not the bar
+    assert code == 2 and len(err) == 1
+    assert err[0] == "gunbu: error: Chromium stopped rendering: Error: the encoder broke"
+    assert list(tmp_path.iterdir()) == []
+
+
 def test_missing_ffmpeg_is_one_error_line_saying_how_to_install(
     show_dir: Path, tmp_path: Path, monkeypatch: pytest.MonkeyPatch, capsys
 ) -> None:
@@ -123,10 +138,18 @@ def test_missing_chromium_is_one_error_line_saying_how_to_install(
     show_dir: Path, tmp_path: Path, monkeypatch: pytest.MonkeyPatch, capsys
 ) -> None:
     monkeypatch.setattr(video.shutil, "which", lambda name: "/usr/bin/ffmpeg" if name == "ffmpeg" else None)
-    monkeypatch.setenv("GUNBU_CHROMIUM", str(tmp_path / "no-such-chromium"))
+    monkeypatch.delenv("GUNBU_CHROMIUM", raising=False)
     code = main(["render", str(show_dir), "--out", str(tmp_path / "v.mp4")])
     err = capsys.readouterr().err.strip().splitlines()
     assert code == 2 and len(err) == 1 and "apt-get install chromium" in err[0]
+    # A GUNBU_CHROMIUM that names no file is that error, not a missing Chromium.
+    monkeypatch.setenv("GUNBU_CHROMIUM", str(tmp_path / "no-such-chromium"))
+    assert main(["render", str(show_dir), "--out", str(tmp_path / "v.mp4")]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and err[0].startswith(
+        f"gunbu: error: GUNBU_CHROMIUM={tmp_path / 'no-such-chromium'}"
+    )
+    assert not (tmp_path / "v.mp4").exists()
 
 
 def test_a_folder_without_a_show_is_refused(tmp_path: Path, capsys) -> None:
@@ -180,7 +203,8 @@ def test_generate_with_video_renders_show_mp4_into_the_show_folder(
 @pytest.mark.browser
 @needs_render
 def test_two_browsers_taking_turns_give_the_same_frames_as_one(show_dir: Path, tmp_path: Path) -> None:
-    """The follow camera is smoothed frame to frame: a page that skips frames still poses them."""
+    """The follow camera is smoothed frame to frame: a page that skips frames still poses them. One
+    browser encodes H.264 in the page, two hand JPEGs to x264: the same pictures either way."""
     import numpy as np
 
     def frames(workers: int) -> np.ndarray:
