@@ -1,4 +1,5 @@
-// Camera presets: audience (front of house), top-down (the formation view), orbit (free, with
+// Camera presets: audience (front of house), behind (the same framing from upstage, the view the
+// dancers have of their own group), top-down (the formation view), orbit (free, with
 // OrbitControls), follow (behind a dancer's shoulder from the audience side) and cuts (the
 // scene.glb's camera_sections node, which the show animation cuts to a shot of the group at every
 // section).
@@ -7,7 +8,7 @@ import { OrbitControls } from 'three/addons/controls/OrbitControls.js';
 import type { Show } from './show';
 import type { DancerView } from './dancers';
 
-export type CameraMode = 'audience' | 'top' | 'orbit' | 'follow' | 'cuts';
+export type CameraMode = 'audience' | 'behind' | 'top' | 'orbit' | 'follow' | 'cuts';
 
 export interface CameraRig {
   readonly mode: CameraMode;
@@ -32,12 +33,13 @@ export function createCameraRig(
   controls.maxDistance = 40;
   controls.enabled = false;
 
-  const presetFor = (m: 'audience' | 'top') => {
+  const presetFor = (m: 'audience' | 'behind' | 'top') => {
     const halfFov = THREE.MathUtils.degToRad(camera.fov / 2);
-    if (m === 'audience') {
+    if (m === 'audience' || m === 'behind') {
       // Far enough back that the stage width fits the view, at eye height a few rows up.
       const fit = (w * 0.6) / (Math.tan(halfFov) * camera.aspect);
-      return { pos: new THREE.Vector3(0, 3.4, d / 2 + Math.max(fit, 7)), look: new THREE.Vector3(0, 0.8, 0) };
+      const side = m === 'audience' ? 1 : -1;
+      return { pos: new THREE.Vector3(0, 3.4, side * (d / 2 + Math.max(fit, 7))), look: new THREE.Vector3(0, 0.8, 0) };
     }
     // High enough that the whole floor fits, tilted a little so the front edge reads as "down".
     const fit = Math.max(d * 0.62 / Math.tan(halfFov), (w * 0.6) / (Math.tan(halfFov) * camera.aspect));
@@ -66,7 +68,7 @@ export function createCameraRig(
     set(next, dancerIndex) {
       mode = next;
       controls.enabled = next === 'orbit';
-      if (next === 'audience' || next === 'top') {
+      if (next === 'audience' || next === 'behind' || next === 'top') {
         const p = presetFor(next);
         place(p.pos, p.look);
       }
@@ -100,7 +102,7 @@ export function createCameraRig(
         target.lerp(focus.setY(1.0), k);
         camera.lookAt(target);
       }
-      if (mode === 'audience' || mode === 'top') camera.lookAt(target);
+      if (mode === 'audience' || mode === 'behind' || mode === 'top') camera.lookAt(target);
     },
   };
   rig.set('audience');

@@ -2,11 +2,14 @@
 // the keyboard shortcuts listed in the help overlay (index.html).
 import type { ShowClock } from './clock';
 import type { CameraMode, CameraRig } from './cameras';
+import { slowerSpeed } from './rehearsal';
 
 export interface ControlsOptions {
   clock: ShowClock;
   cameras: CameraRig;
   nDancers: number;
+  /** What each dancer is called in the follow list ("1 Aki"), else "dancer N". */
+  names?: string[];
   seekByEight: (tS: number, direction: 1 | -1) => number;
 }
 
@@ -23,7 +26,7 @@ export function formatTime(tS: number): string {
   return `${m}:${s.toFixed(1).padStart(4, '0')}`;
 }
 
-export function createControls({ clock, cameras, nDancers, seekByEight }: ControlsOptions): Controls {
+export function createControls({ clock, cameras, nDancers, names, seekByEight }: ControlsOptions): Controls {
   const play = $<HTMLButtonElement>('play');
   const seek = $<HTMLInputElement>('seek');
   const time = $<HTMLElement>('time');
@@ -36,7 +39,7 @@ export function createControls({ clock, cameras, nDancers, seekByEight }: Contro
   for (let i = 0; i < nDancers; i++) {
     const option = document.createElement('option');
     option.value = String(i);
-    option.textContent = `dancer ${i + 1}`;
+    option.textContent = names?.[i] ?? `dancer ${i + 1}`;
     followSelect.appendChild(option);
   }
 
@@ -87,10 +90,11 @@ export function createControls({ clock, cameras, nDancers, seekByEight }: Contro
     else if (key === 'ArrowLeft') clock.seek(seekByEight(clock.time(), -1));
     else if (/^[1-9]$/.test(key) && Number(key) <= nDancers) setCamera('follow', Number(key) - 1);
     else if (key === '0' || key === 'a') setCamera('audience');
+    else if (key === 'b') setCamera('behind');
     else if (key === 't') setCamera('top');
     else if (key === 'o') setCamera('orbit');
     else if (key === 'c') setCamera('cuts');
-    else if (key === 's') setSpeed(clock.rate === 1 ? 0.5 : 1);
+    else if (key === 's') setSpeed(slowerSpeed(clock.rate));
     else if (key === 'h' || key === '?') toggleHelp();
     else if (key === 'Escape') toggleHelp(false);
     else return;

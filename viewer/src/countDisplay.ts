@@ -2,6 +2,7 @@
 // section beside it, and eight dots with the current one lit.
 import type { Show } from './show';
 import { countInEightAt, sectionAt } from './music';
+import { sectionName, t } from './i18n';
 
 export interface CountDisplay {
   update(tS: number): void;
@@ -35,8 +36,8 @@ export function createCountDisplay(root: HTMLElement, show: Show): CountDisplay 
       if (key === shown) return;
       shown = key;
       big.textContent = c.count > 0 ? String(c.count) : '·';
-      eight.textContent = c.eight > 0 ? `eight ${c.eight}` : 'count-in';
-      section.textContent = label;
+      eight.textContent = c.eight > 0 ? `${t('eight')} ${c.eight}` : t('countIn');
+      section.textContent = sectionName(label);
       root.dataset.count = String(c.count);
       root.dataset.songCount = String(c.songCount);
       dotEls.forEach((d, i) => d.classList.toggle('on', i < c.count));

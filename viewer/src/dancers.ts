@@ -12,6 +12,8 @@ export interface DancerView {
   color: string;
   /** The object whose world position is the dancer's (the hips joint when the GLB has one). */
   anchor: THREE.Object3D;
+  /** The dancer's whole body (hidden when another dancer is isolated). */
+  body: THREE.Object3D;
   tag: THREE.Sprite;
   /** The dancer's own materials (cloned from the GLB), whose emissive the fake spots tint. */
   materials: (THREE.MeshLambertMaterial | THREE.MeshStandardMaterial)[];
@@ -195,7 +197,7 @@ export function createTroupe(
     }
     const tag = numberTag(d.label, d.color, d.name);
     scene.add(tag);
-    dancers.push({ id: d.id, label: d.label, color: d.color, anchor, tag, materials: ownMaterials(body, quality.pbr) });
+    dancers.push({ id: d.id, label: d.label, color: d.color, anchor, body, tag, materials: ownMaterials(body, quality.pbr) });
   }
 
   let mixer: THREE.AnimationMixer | null = null;

@@ -1,10 +1,18 @@
 // The top-down formation map: the floor seen from above with the audience at the bottom, the
 // numbered dancers where the plan puts them, and the paths of the transition under way or next.
 import type { Show } from './show';
+import type { Focus } from './rehearsal';
+import { t } from './i18n';
 import { currentOrNextTransition, formationAt, positionsAt, transitionAt } from './formation';
 
 export interface FormationMap {
   update(count: number): void;
+}
+
+/** How the rehearsal aids want the map: flipped with the mirror view, one dancer in focus. */
+export interface MapView {
+  mirrored(): boolean;
+  focus(): Focus;
 }
 
 /** The formation's name as a teacher would say it: the pattern name without the planner's variant suffix. */
@@ -13,7 +21,12 @@ export function formationCaption(name: string | undefined, shape: string): strin
   return !base || base.toLowerCase() === shape.toLowerCase() ? shape : base;
 }
 
-export function createFormationMap(canvas: HTMLCanvasElement, caption: HTMLElement, show: Show): FormationMap {
+export function createFormationMap(
+  canvas: HTMLCanvasElement,
+  caption: HTMLElement,
+  show: Show,
+  view: MapView | null = null,
+): FormationMap {
   const g = canvas.getContext('2d')!;
   const cssW = canvas.clientWidth || 260;
   const cssH = canvas.clientHeight || 220;
@@ -30,7 +43,7 @@ export function createFormationMap(canvas: HTMLCanvasElement, caption: HTMLEleme
   const ox = cssW / 2;
   const oy = margin + (d / 2) * scale;
   // Stage x → right, stage z (toward the audience) → down the map.
-  const px = (x: number) => ox + x * scale;
+  const px = (x: number) => ox + (view?.mirrored() ? -x : x) * scale;
   const py = (z: number) => oy + z * scale;
 
   const drawFloor = () => {
@@ -63,7 +76,7 @@ export function createFormationMap(canvas: HTMLCanvasElement, caption: HTMLEleme
     g.font = '600 10px system-ui, sans-serif';
     g.textAlign = 'center';
     g.textBaseline = 'top';
-    g.fillText('AUDIENCE', ox, py(d / 2) + 4);
+    g.fillText(view?.mirrored() ? `${t('audienceLabel')} · ${t('mirrorLabel')}` : t('audienceLabel'), ox, py(d / 2) + 4);
   };
 
   const drawPaths = (count: number) => {
@@ -101,8 +114,11 @@ export function createFormationMap(canvas: HTMLCanvasElement, caption: HTMLEleme
 
   const drawDancers = (count: number) => {
     const r = Math.max(6, Math.min(11, scale * 0.3));
+    const focus = view?.focus() ?? null;
     positionsAt(show, count).forEach(([x, z], i) => {
       const dancer = show.dancers[i];
+      if (focus && focus.dancer !== i && focus.mode === 'isolate') return;
+      g.globalAlpha = focus && focus.dancer !== i ? 0.3 : 1;
       g.fillStyle = dancer?.color ?? '#ccc';
       g.beginPath();
       g.arc(px(x), py(z), r, 0, Math.PI * 2);
@@ -116,19 +132,26 @@ export function createFormationMap(canvas: HTMLCanvasElement, caption: HTMLEleme
       g.textBaseline = 'middle';
       g.fillText(String(dancer?.id ?? i + 1), px(x), py(z) + 0.5);
     });
+    g.globalAlpha = 1;
   };
 
   let shown = Number.NaN;
   let shownStill = '';
   let shownCaption = '';
+  let shownView = '';
   return {
     update(count) {
       // Between transitions nothing on the map moves: draw it again only when the formation or the
       // previewed transition changes. While travelling, an eighth of a count (a few centimetres) is
       // as fine as the dots can show; redrawing more often only costs.
       const moving = transitionAt(show, count);
-      const still = moving ? '' : `${formationAt(show, count)?.start_count}:${currentOrNextTransition(show, count)?.start_count}`;
-      if (moving ? Math.abs(count - shown) < 0.125 : still === shownStill) return;
+      const f0 = view?.focus();
+      const viewKey = `${view?.mirrored() ?? false}:${f0 ? `${f0.mode}${f0.dancer}` : ''}`;
+      const still = moving
+        ? ''
+        : `${formationAt(show, count)?.start_count}:${currentOrNextTransition(show, count)?.start_count}:${viewKey}`;
+      if (moving ? Math.abs(count - shown) < 0.125 && viewKey === shownView : still === shownStill) return;
+      shownView = viewKey;
       shown = count;
       shownStill = still;
       drawFloor();

@@ -19,10 +19,13 @@ import { isSoftwareRenderer, parseQuality, rendererName } from './quality';
 import { benchOptions, hideForBreakdown, runBench, type BenchResult } from './bench';
 import { createRenderApi, placeTurntable, renderOptions, type RenderApi } from './render';
 import { startStudio, studioToken } from './editMode';
+import { createRehearsal, type Rehearsal } from './rehearsalPanel';
+import { dancerCall } from './rehearsal';
+import { detectLang, setLang, t, translatePage } from './i18n';
 
 declare global {
   interface Window {
-    __gunbuViewer?: { ready: boolean; time(): number; clock: ShowClock; show: Show };
+    __gunbuViewer?: { ready: boolean; time(): number; clock: ShowClock; show: Show; rehearsal: Rehearsal };
     __gunbuBench?: BenchResult;
     __gunbuRender?: RenderApi;
     /** worn: per dancer the VRM version and hips scale of the avatar, or null (the mannequin). */
@@ -51,15 +54,17 @@ async function openClock(show: Show, audio: Blob | null, bench: boolean): Promis
       setTimeout(() => resolve(element.readyState >= 1), 5000);
     });
     if (playable) return new AudioClock(element, show.duration_s, show.audio?.offset_s ?? 0);
-    note.textContent = 'The sound of this show cannot be played in this browser: playing without sound.';
+    note.textContent = t('noSound');
   } else if (!bench) {
-    note.textContent = 'No sound in this show: playing on the viewer’s own clock.';
+    note.textContent = t('noAudio');
   }
   if (!bench) note.classList.remove('hidden');
   return new FreeClock(show.duration_s);
 }
 
 async function init(): Promise<void> {
+  setLang(detectLang(location.search, document.documentElement.dataset.gunbuLang ?? null, navigator.languages ?? [navigator.language]));
+  translatePage(document);
   let embedded;
   try {
     embedded = readEmbedded(document);
@@ -75,7 +80,7 @@ async function init(): Promise<void> {
   const title = show.song.title || show.song.source || 'Gunbu show';
   document.title = `${title} — Gunbu`;
   $('title').textContent = title;
-  $('subtitle').textContent = `${show.dancers.length} dancers · ${Math.round(show.song.tempo_bpm ?? show.music.tempo_bpm)} bpm`;
+  $('subtitle').textContent = `${show.dancers.length} ${t('dancers')} · ${Math.round(show.song.tempo_bpm ?? show.music.tempo_bpm)} bpm`;
 
   const stageEl = $('stage');
   const { renderer, scene, camera } = createTheatre(stageEl, bench !== null || render !== null);
@@ -138,7 +143,7 @@ async function init(): Promise<void> {
   );
   // The audience and top views are framed for the window's shape: frame them again when it changes.
   window.addEventListener('resize', () => {
-    if (cameras.mode === 'audience' || cameras.mode === 'top') cameras.set(cameras.mode);
+    if (cameras.mode === 'audience' || cameras.mode === 'behind' || cameras.mode === 'top') cameras.set(cameras.mode);
   });
   if (render) {
     // A video: no page furniture, no clock of its own; the renderer outside steps the show time.
@@ -159,14 +164,17 @@ async function init(): Promise<void> {
   const clock = await openClock(show, audio, bench !== null);
   let timeline = createTimeline($('timeline'), show, (t) => clock.seek(t));
   const countDisplay = createCountDisplay($('count'), show);
-  let formationMap = createFormationMap($('map') as HTMLCanvasElement, $('map-caption'), show);
   const controls = createControls({
     clock,
     cameras,
     nDancers: show.dancers.length,
+    names: show.dancers.map(dancerCall),
     seekByEight: (t, dir) => seekByEight(show.music, t, dir),
   });
 
+  const rehearsal = createRehearsal({ show, clock, scene, camera, canvas: renderer.domElement, dancers: troupe.dancers });
+  const mapView = { mirrored: () => rehearsal.state.mirrored, focus: () => rehearsal.state.focus };
+  let formationMap = createFormationMap($('map') as HTMLCanvasElement, $('map-caption'), show, mapView);
   if (bench) hideForBreakdown(bench.hide, scene, gltf?.scene ?? null, show, troupe.dancers);
   let lastMs = performance.now();
   let tS = 0;
@@ -187,15 +195,16 @@ async function init(): Promise<void> {
     timeline.update(tS);
     formationMap.update(count);
     controls.update(tS);
+    rehearsal.update(tS, count);
   };
 
-  window.__gunbuViewer = { ready: true, time: () => tS, clock, show };
+  window.__gunbuViewer = { ready: true, time: () => tS, clock, show, rehearsal };
   // Opened by `gunbu studio` (http on 127.0.0.1 with the run's token): the edit mode.
   const token = studioToken(location);
   if (token && !bench) {
     const refresh = () => {
       timeline = createTimeline($('timeline'), show, (t) => clock.seek(t));
-      formationMap = createFormationMap($('map') as HTMLCanvasElement, $('map-caption'), show);
+      formationMap = createFormationMap($('map') as HTMLCanvasElement, $('map-caption'), show, mapView);
     };
     startStudio({ show, time: () => clock.time(), seek: (t) => clock.seek(t), refresh }, token).catch((e: unknown) =>
       fail(`The studio stopped: ${(e as Error).message ?? String(e)}`),

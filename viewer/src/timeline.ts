@@ -2,6 +2,7 @@
 // formation changes as diamonds; a click seeks there. Song text goes in with textContent only.
 import type { Show } from './show';
 import { timeOfCount } from './music';
+import { sectionName } from './i18n';
 
 const SECTION_COLOURS: Record<string, string> = {
   intro: '#44506a',
@@ -31,8 +32,8 @@ export function createTimeline(root: HTMLElement, show: Show, seek: (tS: number)
     block.style.left = pct(s.start_s);
     block.style.width = `${((s.end_s - s.start_s) / duration) * 100}%`;
     block.style.background = SECTION_COLOURS[s.label] ?? '#555';
-    block.textContent = s.label;
-    block.title = `${s.label} (counts ${s.start_count}–${s.end_count - 1})`;
+    block.textContent = sectionName(s.label);
+    block.title = `${sectionName(s.label)} (counts ${s.start_count}–${s.end_count - 1})`;
     sections.appendChild(block);
   }
   const marks = document.createElement('div');
