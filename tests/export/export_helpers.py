@@ -5,7 +5,7 @@ from __future__ import annotations
 import json
 import shutil
 import subprocess
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
@@ -54,6 +54,7 @@ class FakePlan:
     music: MusicAnalysis
     formations: list
     transitions: list
+    names: dict = field(default_factory=dict)
 
 
 @dataclass(frozen=True)

@@ -1,9 +1,12 @@
 """formations.pdf / formations.png: the formation sheet a dance teacher prints for rehearsal.
 
 One page per formation, in order: the stage seen from above with the audience at the bottom (as the
-choreographer sits), each dancer a numbered disc in its colour, arrows along the transition paths
-to where everybody goes next (dashed discs at the destinations), and the section, the counts, the
-eights and the time the formation is held. ``formations.png`` is the overview: every panel, small,
+choreographer sits), each dancer a numbered disc in its colour with a wedge for the way they face
+(the audience, in a held formation) and their name beside it, arrows along the transition paths to
+where everybody goes next (dashed discs at the destinations), the floor numbers along the front edge
+(0 at the centre, 2 4 6 8 out to each side: the spike marks studios tape down), a 1 m grid labelled
+in metres from the centre, and the section, the counts, the eights and the time the formation is
+held. Pages are A5 landscape, two to an A4 sheet (or one, enlarged). Words in English or Japanese. ``formations.png`` is the overview: every panel, small,
 on one image.
 """
 
@@ -17,15 +20,17 @@ from matplotlib.backends.backend_pdf import PdfPages
 from matplotlib.collections import LineCollection, PatchCollection
 from matplotlib.figure import Figure
 from matplotlib.lines import Line2D
-from matplotlib.patches import Circle, FancyArrowPatch, Rectangle
+from matplotlib.patches import Circle, FancyArrowPatch, Polygon, Rectangle
 from matplotlib.ticker import NullLocator
 
 from gunbu.choreo.model import Plan, TransitionSpan
 from gunbu.errors import InputError
 from gunbu.export.palette import text_color_on
+from gunbu.export.sheet_text import section_name, text
 from gunbu.fonts import use_sheet_fonts
 from gunbu.music.model import MusicAnalysis
 from gunbu.show.colors import dancer_color
+from gunbu.stage.model import pattern_name
 
 PAGE_IN = (8.27, 5.83)  # A5 landscape: two to an A4 sheet when printed
 PATH_SAMPLES = 16
@@ -77,21 +82,30 @@ def next_transition(plan: Plan, index: int) -> TransitionSpan | None:
     return None
 
 
-def panel_caption(plan: Plan, index: int) -> tuple[str, str]:
-    """Title (formation number, section, shape) and the counts / eights / time line of a panel."""
+def plain_formation_name(name: str, shape: str) -> str:
+    """The formation as a teacher says it: the pattern's name without the planner's variant suffixes,
+    in words (``two_lines`` → ``two lines``); the shape when the name says no more than it."""
+    base = pattern_name(name).replace("_", " ").strip()
+    return shape if not base or base.lower() == shape.lower() else f"{base} ({shape})"
+
+
+def panel_caption(plan: Plan, index: int, lang: str = "en") -> tuple[str, str]:
+    """Title (formation number, section, plain name) and the counts / eights / time line of a panel."""
     span = plan.formations[index]
     music = plan.music
-    section = music.section_at(span.start_count).label if music.sections else ""
-    title = f"Formation {index + 1}/{len(plan.formations)} · {section} · {span.formation.shape}"
-    counts = f"counts {span.start_count}–{span.end_count - 1}"
+    section = section_name(music.section_at(span.start_count).label, lang) if music.sections else ""
+    name = plain_formation_name(span.formation.name, span.formation.shape)
+    title = f"{text('formation', lang)} {index + 1}/{len(plan.formations)} · {section} · {name}"
+    counts = f"{text('counts', lang)} {span.start_count}–{span.end_count - 1}"
     first = eight_and_count(music, span.start_count)
     last = eight_and_count(music, span.end_count - 1)
-    eights = f"eight {first[0]} count {first[1]} → eight {last[0]} count {last[1]}"
+    e, c = text("eight", lang), text("count", lang)
+    eights = f"{e} {first[0]} {c} {first[1]} → {e} {last[0]} {c} {last[1]}"
     times = f"{_clock(music.count_to_s(span.start_count))}–{_clock(music.count_to_s(span.end_count))}"
     return _plain(title), f"{counts} · {eights} · {times}"
 
 
-def draw_panel(ax: Axes, plan: Plan, index: int, small: bool = False) -> None:
+def draw_panel(ax: Axes, plan: Plan, index: int, small: bool = False, lang: str = "en") -> None:
     """Draw formation ``index`` of ``plan`` into ``ax`` (stage metres, audience at the bottom).
 
     Artists go in as collections with fixed limits: a long song has a dozen pages of them.
@@ -101,20 +115,22 @@ def draw_panel(ax: Axes, plan: Plan, index: int, small: bool = False) -> None:
     w, d = float(stage.width_m), float(stage.depth_m)
     r = max(float(stage.body_radius_m), 0.22)
     fs = 6 if small else 9
-    _draw_stage(ax, w, d, fs)
+    _draw_stage(ax, w, d, fs, lang, small)
     pos = np.asarray(span.formation.positions, dtype=float)
     colors = [dancer_color(k) for k in range(pos.shape[0])]
     trans = next_transition(plan, index)
     if trans is not None:
         _draw_paths(ax, trans, pos, colors, r, small)
-    _draw_dancers(ax, pos, colors, r, fs, small)
-    title, line = panel_caption(plan, index)
+    _draw_dancers(ax, pos, colors, r, fs, small, {} if small else plan.names)
+    title, line = panel_caption(plan, index, lang)
     ax.set_title(f"{title}\n{line}", fontsize=fs + (1 if small else 3), loc="left")
     if trans is not None and not small:
+        move = _plain(trans.travel_move.replace("_", " "))
+        counts = f"{text('counts', lang)} {trans.start_count}–{trans.end_count - 1}"
         ax.text(
             w / 2 + 0.35,
-            -d / 2 - 0.95,
-            f"next: {_plain(trans.travel_move)}, counts {trans.start_count}–{trans.end_count - 1} (arrows)",
+            -d / 2 - 1.3,
+            f"{text('next', lang)}: {move}, {counts} ({text('arrows', lang)})",
             ha="right",
             va="center",
             fontsize=fs - 1,
@@ -122,11 +138,24 @@ def draw_panel(ax: Axes, plan: Plan, index: int, small: bool = False) -> None:
         )
 
 
-def _draw_stage(ax: Axes, w: float, d: float, fs: int) -> None:
-    """The floor with its metre grid, the audience's side and the stage's sides."""
+FLOOR_NUMBERS = (2, 4, 6, 8)  # each side of 0; 8 at the edge of the stage
+
+
+def floor_marks(width_m: float) -> list[tuple[float, str]]:
+    """(x, label) of the floor numbers along the front edge: 0 at the centre, 2 4 6 8 to each side,
+    evenly spaced so that 8 is at the stage's side (a 10 m stage has a mark every 1.25 m)."""
+    step = width_m / 2 / len(FLOOR_NUMBERS)
+    marks = [(0.0, "0")]
+    for i, n in enumerate(FLOOR_NUMBERS, start=1):
+        marks += [(-i * step, str(n)), (i * step, str(n))]
+    return sorted(marks)
+
+
+def _draw_stage(ax: Axes, w: float, d: float, fs: int, lang: str = "en", small: bool = False) -> None:
+    """The floor with its labelled metre grid, the floor numbers, the audience's side and the sides."""
     ax.set_aspect("equal")
-    ax.set_xlim(-w / 2 - 0.4, w / 2 + 0.4)
-    ax.set_ylim(-d / 2 - 1.1, d / 2 + 0.5)  # y on the page = −z on stage: downstage at the bottom
+    ax.set_xlim(-w / 2 - 0.7, w / 2 + 0.4)
+    ax.set_ylim(-d / 2 - 1.5, d / 2 + 0.85)  # y on the page = −z on stage: downstage at the bottom
     ax.set_autoscale_on(False)
     ax.set_axis_off()
     # No tick is ever shown; without locators matplotlib still builds a dozen Tick artists per axis
@@ -139,19 +168,34 @@ def _draw_stage(ax: Axes, w: float, d: float, fs: int) -> None:
     grid = [[(x, -d / 2), (x, d / 2)] for x in xs] + [[(-w / 2, z), (w / 2, z)] for z in zs]
     shades = ["#b0b0ba" if v == 0 else "#d9d9df" for v in (*xs, *zs)]  # metre grid, centre lines darker
     ax.add_collection(LineCollection(grid, colors=shades, linewidths=0.5, zorder=1.5), autolim=False)
+    grey = {"ha": "center", "va": "center", "fontsize": fs - 2, "color": "#888888"}
+    if not small:
+        for x in xs:  # metres from the centre along the back edge, and downstage (+) along the side
+            ax.text(x, d / 2 + 0.2, f"{x:+.0f}" if x else "0", **grey)
+        for z in zs[1:]:  # the back edge's row is the x labels'
+            ax.text(-w / 2 - 0.3, -z, f"{z:+.0f}" if z else "0", **grey)
+        ax.text(-w / 2 - 0.3, d / 2 + 0.2, "m", **grey)
+    marks = floor_marks(w)
+    spikes = [[(x, -d / 2 - 0.02), (x, -d / 2 + 0.18)] for x, _ in marks]
+    ax.add_collection(LineCollection(spikes, colors="#c0392b", linewidths=2.0, zorder=2), autolim=False)
+    for x, label in marks:
+        ax.text(
+            x, -d / 2 - 0.3, label, ha="center", va="center", fontsize=fs, fontweight="bold", color="#c0392b"
+        )
     ax.text(
         0,
-        -d / 2 - 0.55,
-        "AUDIENCE",
+        -d / 2 - 0.98,
+        text("audience", lang),
         ha="center",
         va="center",
         fontsize=fs + 2,
         fontweight="bold",
         color="#333333",
     )
-    ax.add_line(Line2D([-w / 2, w / 2], [-d / 2 - 0.2, -d / 2 - 0.2], color="#333333", lw=2.5))
-    ax.text(-w / 2 + 0.1, d / 2 + 0.25, "stage right", ha="left", va="center", fontsize=fs, color="#666666")
-    ax.text(w / 2 - 0.1, d / 2 + 0.25, "stage left", ha="right", va="center", fontsize=fs, color="#666666")
+    ax.add_line(Line2D([-w / 2, w / 2], [-d / 2 - 0.62, -d / 2 - 0.62], color="#333333", lw=2.5))
+    side = {"va": "center", "fontsize": fs, "color": "#666666"}
+    ax.text(-w / 2 + 0.1, d / 2 + 0.6, text("stage_right", lang), ha="left", **side)
+    ax.text(w / 2 - 0.1, d / 2 + 0.6, text("stage_left", lang), ha="right", **side)
 
 
 def _draw_paths(
@@ -196,8 +240,17 @@ def _draw_paths(
         )
 
 
-def _draw_dancers(ax: Axes, pos: np.ndarray, colors: list[str], r: float, fs: int, small: bool) -> None:
-    """Each dancer a numbered disc in its colour."""
+def _draw_dancers(
+    ax: Axes,
+    pos: np.ndarray,
+    colors: list[str],
+    r: float,
+    fs: int,
+    small: bool,
+    names: dict[int, str] | None = None,
+) -> None:
+    """Each dancer a numbered disc in its colour, a wedge on the side they face (the audience: in a
+    held formation everyone faces front) and their name beside it."""
     ax.add_collection(
         PatchCollection(
             [Circle((x, -z), r) for x, z in pos],
@@ -206,6 +259,14 @@ def _draw_dancers(ax: Axes, pos: np.ndarray, colors: list[str], r: float, fs: in
             linewidths=0.8,
             zorder=3,
         ),
+        autolim=False,
+    )
+    wedges = [
+        Polygon([(x - 0.45 * r, -z - 0.85 * r), (x + 0.45 * r, -z - 0.85 * r), (x, -z - 1.6 * r)])
+        for x, z in pos
+    ]
+    ax.add_collection(
+        PatchCollection(wedges, facecolors=colors, edgecolors="#222222", linewidths=0.6, zorder=3),
         autolim=False,
     )
     for k, (x, z) in enumerate(pos):
@@ -220,9 +281,16 @@ def _draw_dancers(ax: Axes, pos: np.ndarray, colors: list[str], r: float, fs: in
             fontweight="bold",
             color=text_color_on(colors[k]),
         )
+        name = (names or {}).get(k)
+        if name:
+            ax.text(
+                x + r * 1.15, -z + r * 0.6, _plain(name), ha="left", va="bottom", fontsize=fs - 1, zorder=4
+            )
 
 
-def write_formation_sheet(plan: Plan, pdf_path: str | Path, png_path: str | Path) -> tuple[Path, Path]:
+def write_formation_sheet(
+    plan: Plan, pdf_path: str | Path, png_path: str | Path, lang: str = "en"
+) -> tuple[Path, Path]:
     """Write the printable PDF (one page per formation) and the PNG overview of ``plan``."""
     pdf_path, png_path = Path(pdf_path), Path(png_path)
     n = len(plan.formations)
@@ -245,10 +313,9 @@ def write_formation_sheet(plan: Plan, pdf_path: str | Path, png_path: str | Path
                 # Figures without pyplot: no window manager, nothing global to close, any backend.
                 fig = Figure(figsize=PAGE_IN)
                 ax = fig.add_axes((0.04, 0.03, 0.92, 0.84))
-                fig.text(
-                    0.04, 0.965, f"{title} — {plan.n_dancers} dancers", fontsize=9, color="#555555", va="top"
-                )
-                draw_panel(ax, plan, i)
+                head = f"{title} — {plan.n_dancers} {text('dancers', lang)}"
+                fig.text(0.04, 0.965, head, fontsize=9, color="#555555", va="top")
+                draw_panel(ax, plan, i, lang=lang)
                 pdf.savefig(fig)
         cols = min(PNG_COLUMNS, n)
         rows = int(np.ceil(n / cols))
@@ -256,7 +323,7 @@ def write_formation_sheet(plan: Plan, pdf_path: str | Path, png_path: str | Path
         axes = fig.subplots(rows, cols, squeeze=False)
         for i, ax in enumerate(axes.flat):
             if i < n:
-                draw_panel(ax, plan, i, small=True)
+                draw_panel(ax, plan, i, small=True, lang=lang)
             else:
                 ax.set_axis_off()
         fig.suptitle(f"{title} — {n} formations, {plan.n_dancers} dancers", fontsize=12)
