@@ -317,6 +317,7 @@ def command(args: Any, progress: Progress, stage: tuple[float, float] | None) ->
         library_dir=library_dir.resolve() if library_dir else None,
         style=args.style,
         exports=parse_exports(args.export),
+        lang=getattr(args, "lang", "en"),
         no_audio=args.no_audio,
         stage=stage,
     )

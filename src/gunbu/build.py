@@ -34,16 +34,25 @@ from gunbu.show import BakedShow, bake, build_document, write_show_json
 from gunbu.stage import Stage
 
 
-def _draw_sheet(plan_file: str, pdf: str, png: str) -> None:
+def _draw_sheet(plan_file: str, pdf: str, png: str, lang: str = "en", counts: str = "") -> None:
     warnings.simplefilter("ignore")  # a spawned process: the command line's filter is not inherited
     try:
-        from gunbu.export.sheet import write_formation_sheet
-
         plan = pickle.loads(Path(plan_file).read_bytes())
         Path(plan_file).unlink(missing_ok=True)
-        write_formation_sheet(plan, Path(pdf), Path(png))
+        _write_sheets(plan, Path(pdf), Path(png), lang, Path(counts) if counts else None)
     except BaseException:  # the parent draws it again and reports the error in its one line
         raise SystemExit(1) from None
+
+
+def _write_sheets(plan: Plan, pdf: Path, png: Path, lang: str, counts: Path | None) -> None:
+    """formations.pdf/png and, when ``counts`` names the show folder, the count sheets in it."""
+    from gunbu.export.sheet import write_formation_sheet
+
+    write_formation_sheet(plan, pdf, png, lang)
+    if counts is not None:
+        from gunbu.export.counts import write_count_sheets
+
+        write_count_sheets(plan, counts, lang)
 
 
 # False where the process lives on (a batch worker): the sheet is drawn in it, matplotlib loaded once.
@@ -51,11 +60,14 @@ SHEET_IN_SECOND_PROCESS = True
 
 
 class SheetWriter:
-    """formations.pdf/png drawn in a child process (spawned, so no thread state is inherited);
-    when that cannot run, or fails, the sheet is drawn here, so errors surface as usual."""
+    """formations.pdf/png (and the count sheets into ``counts``, when given) drawn in a child process
+    (spawned, so no thread state is inherited); when that cannot run, or fails, they are drawn here,
+    so errors surface as usual."""
 
-    def __init__(self, plan: Plan, pdf: Path, png: Path) -> None:
-        self.plan, self.pdf, self.png = plan, pdf, png
+    def __init__(
+        self, plan: Plan, pdf: Path, png: Path, lang: str = "en", counts: Path | None = None
+    ) -> None:
+        self.plan, self.pdf, self.png, self.lang, self.counts = plan, pdf, png, lang, counts
         self.proc: multiprocessing.process.BaseProcess | None = None
         self.plan_file: Path | None = None
         if not SHEET_IN_SECOND_PROCESS:
@@ -68,7 +80,8 @@ class SheetWriter:
             with os.fdopen(fd, "wb") as f:
                 pickle.dump(plan, f, protocol=pickle.HIGHEST_PROTOCOL)
             ctx = multiprocessing.get_context("spawn")
-            self.proc = ctx.Process(target=_draw_sheet, args=(name, str(pdf), str(png)), daemon=True)
+            args = (name, str(pdf), str(png), lang, str(counts) if counts else "")
+            self.proc = ctx.Process(target=_draw_sheet, args=args, daemon=True)
             self.proc.start()
         except Exception:  # no second process here (e.g. a restricted sandbox): draw in finish()
             self.proc = None
@@ -85,12 +98,11 @@ class SheetWriter:
             self.proc.join(timeout=300)
             if self.proc.is_alive():
                 self.proc.kill()
-            if self.proc.exitcode == 0 and self.pdf.exists() and self.png.exists():
+            counted = self.counts is None or (self.counts / "counts.pdf").exists()
+            if self.proc.exitcode == 0 and self.pdf.exists() and self.png.exists() and counted:
                 return
         # matplotlib takes a second to import: only here when the second process could not draw it
-        from gunbu.export.sheet import write_formation_sheet
-
-        write_formation_sheet(self.plan, self.pdf, self.png)
+        _write_sheets(self.plan, self.pdf, self.png, self.lang, self.counts)
 
 
 def build_show(
@@ -145,10 +157,13 @@ def _build(
     progress.detail("dancer-counts by role: " + ", ".join(f"{r} {c}" for r, c in roles.items()))
     if opts.explain:
         progress.result(plan.explain())
+    for k, name in enumerate(opts.names):
+        plan.names.setdefault(k, name)  # --names on the sheets too; a name in the edits comes first
 
     # The formation sheet needs only the plan: draw it in a second process on the other core while
     # this one bakes and writes the scene (matplotlib is a second of every generate).
-    sheet = SheetWriter(plan, folder / "formations.pdf", folder / "formations.png")
+    counts = folder if "counts" in opts.exports else None
+    sheet = SheetWriter(plan, folder / "formations.pdf", folder / "formations.png", opts.lang, counts)
 
     baked = bake(plan, library, fps=opts.fps)
     progress.step(f"baked {baked.n_frames} frames at {opts.fps} fps")
@@ -166,14 +181,17 @@ def _build(
 
     _write_scene(plan, baked, lights, folder, files, opts.exports)
     extra = {"mmd": ", dancers/*.vmd and camera.vmd", "vrma": ", dancers/*.vrma"}
-    progress.step("wrote scene.glb, dancers/*.bvh" + "".join(extra[k] for k in opts.exports))
+    progress.step("wrote scene.glb, dancers/*.bvh" + "".join(extra.get(k, "") for k in opts.exports))
 
     sheet.finish()
     files["formations"] = "formations.pdf"
+    if counts is not None:
+        files["counts"] = "counts.pdf"
     if lights:
         files["lights"] = export_cues(lights, folder).name
         files["lights_qlc"] = export_qxw(lights, folder, plan.music.duration_s).name
-    progress.step("wrote formations.pdf, the lighting cue list and the QLC+ workspace")
+    counted = ", the count sheets" if counts is not None else ""
+    progress.step(f"wrote formations.pdf{counted}, the lighting cue list and the QLC+ workspace")
 
     doc = build_document(plan, baked, lights, files, audio_offset_s=opts.audio_offset_s)
     for dancer, name in zip(doc["dancers"], opts.names, strict=False):
@@ -181,7 +199,7 @@ def _build(
     write_show_json(doc, folder / "show.json")
     write_viewer(
         folder / "show.json", folder / "scene.glb", audio_path, folder / "show.html",
-        characters=opts.characters, n_dancers=plan.n_dancers,
+        characters=opts.characters, n_dancers=plan.n_dancers, lang=opts.lang,
     )  # fmt: skip
     progress.step("wrote show.json and show.html")
 
@@ -215,7 +233,7 @@ def _write_scene(
     write_glb(baked, plan, lights, folder / "scene.glb")
     files["scene"] = "scene.glb"
     dancers = folder / "dancers"
-    dancers.mkdir()
+    dancers.mkdir(exist_ok=True)  # the count sheets may be drawn into it already
     for k in range(plan.n_dancers):
         write_dancer_bvh(baked, k, dancers / f"{k + 1:02d}.bvh")
         if "mmd" in exports:

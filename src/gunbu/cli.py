@@ -104,8 +104,16 @@ def _add_show_options(p: argparse.ArgumentParser) -> None:
     p.add_argument(
         "--export",
         metavar="KIND,…",
-        help="also write mmd (dancers/NN.vmd + camera.vmd for MikuMikuDance) and/or vrma "
-        "(dancers/NN.vrma, VRM Animation); all for both",
+        help="also write counts (the count sheets dancers/NN_counts.pdf + counts.pdf), mmd "
+        "(dancers/NN.vmd + camera.vmd for MikuMikuDance) and/or vrma (dancers/NN.vrma, VRM Animation); "
+        "all for every one",
+    )
+    p.add_argument(
+        "--lang",
+        choices=("en", "ja"),
+        default="en",
+        help="the language of the sheets and of the viewer's page (default en; the viewer also "
+        "follows the browser's language)",
     )
     p.add_argument("--lights", choices=("on", "off"), default="on", help="stage lighting (default on)")
     p.add_argument(
@@ -386,6 +394,7 @@ def _generate(args: argparse.Namespace, progress: Progress) -> None:
         names=tuple(n.strip() for n in args.names.split(",")) if args.names else (),
         edits=args.edits,
         exports=parse_exports(args.export),
+        lang=args.lang,
     )
     if args.command == "demo":
         out = generate_demo(args.song, args.out, opts, progress)

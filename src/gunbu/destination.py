@@ -27,12 +27,12 @@ from gunbu.formats import AUDIO_SUFFIXES
 SHOW_FORMAT = "gunbu.show/1"
 # Every file of a show folder (README "Outputs"); build.py writes them, tests check the two agree.
 SHOW_FILES = frozenset(
-    {"show.json", "show.html", "scene.glb", "formations.pdf", "formations.png", "lights.csv"}
+    {"show.json", "show.html", "scene.glb", "formations.pdf", "formations.png", "lights.csv", "counts.pdf"}
     | {"lights.qxw", "camera.vmd", "show.mp4"}
     | {f"audio{suffix}" for suffix in AUDIO_SUFFIXES}
 )
 DANCERS_DIR = "dancers"
-_DANCER_FILE = re.compile(r"[0-9]{2}\.(bvh|vmd|vrma)|README\.txt")
+_DANCER_FILE = re.compile(r"[0-9]{2}\.(bvh|vmd|vrma)|[0-9]{2}_counts\.pdf|README\.txt")
 # tempfile.mkdtemp's random part: 8 of lower-case letters, digits and "_".
 _TEMP_SUFFIX = r"\.tmp-[a-z0-9_]{8}"
 _OLD_SUFFIX = r"\.old-[0-9]+"

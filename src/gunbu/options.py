@@ -34,11 +34,17 @@ class ShowOptions:
     names: tuple[str, ...] = ()  # dancers' names for the viewer's tags (show.json dancers[].name)
     edits: Path | None = None  # a gunbu.edits/1 file: the user's pins (gunbu.edits)
     exports: tuple[str, ...] = ()  # extra per-dancer files asked for with --export (EXPORTS)
+    lang: str = "en"  # the words of the sheets and the viewer: en or ja (--lang)
 
 
-# The per-dancer files for other tools that a show writes only on request (--export): each takes
-# seconds per dancer (key reduction, a second glTF), more than the rest of the show together.
-EXPORTS = {"mmd": "dancers/NN.vmd, camera.vmd", "vrma": "dancers/NN.vrma"}
+# The per-dancer files that a show writes only on request (--export): each takes seconds per dancer
+# (key reduction, a second glTF, a few pages of PDF), more than the rest of the show together.
+EXPORTS = {
+    "counts": "dancers/NN_counts.pdf, counts.pdf",
+    "mmd": "dancers/NN.vmd, camera.vmd",
+    "vrma": "dancers/NN.vrma",
+}
+LANGS = ("en", "ja")  # --lang: the languages of the sheets and the viewer (export/sheet_text.py, i18n.ts)
 
 
 def parse_library(value: str | None) -> tuple[str, Path | None]:

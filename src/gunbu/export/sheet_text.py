@@ -39,8 +39,8 @@ _JA = {
     "dancers": "人",
     "dancer": "ダンサー",
     "audience": "客席",
-    "stage_right": "上手",
-    "stage_left": "下手",
+    "stage_right": "下手",  # the audience’s left
+    "stage_left": "上手",
     "counts": "カウント",
     "eight": "エイト",
     "count": "カウント",

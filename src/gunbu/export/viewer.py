@@ -73,6 +73,7 @@ def write_viewer(
     template: str | None = None,
     characters: Sequence[Path] = (),
     n_dancers: int = 0,
+    lang: str = "en",
 ) -> Path:
     """Write the self-contained show.html; ``template`` overrides the built viewer (tests).
 
@@ -95,6 +96,8 @@ def write_viewer(
         mime = AUDIO_MIME[suffix]
         audio = _read_bytes(audio_path, "audio")
     html = fill_template(page, show_json, glb, audio, mime)
+    if lang != "en":  # --lang: the page speaks it whatever the browser's language (viewer/src/i18n.ts)
+        html = html.replace("<html ", f'<html data-gunbu-lang="{lang}" ', 1)
     if characters:
         from gunbu.export.characters import embed_characters
 
