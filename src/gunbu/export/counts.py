@@ -133,13 +133,14 @@ def _draw_map(ax: Axes, plan: Plan, row: EightRow, dancer: int, x0: float, y0: f
     ax.add_collection(PatchCollection(others, facecolors="#b8b8c0", edgecolors="none"), autolim=False)
     colour = dancer_color(dancer)
     if row.travel_kind:
-        ax.add_line(_line(*zip(at(*row.start), at(*row.end), strict=True), colour, 1.0, "--"))
+        (ax0, ay0), (ax1, ay1) = at(*row.start), at(*row.end)
+        ax.add_line(_line([ax0, ax1], [ay0, ay1], colour, 1.0, dashed=True))
         ax.add_patch(Circle(at(*row.end), 0.05, facecolor="none", edgecolor=colour, lw=0.8))
     ax.add_patch(Circle(at(*row.start), 0.06, facecolor=colour, edgecolor="#222222", lw=0.6))
 
 
-def _line(xs: Sequence[float], ys: Sequence[float], colour: str, lw: float, style: str = "-") -> Line2D:
-    return Line2D(list(xs), list(ys), color=colour, lw=lw, linestyle=style)
+def _line(xs: Sequence[float], ys: Sequence[float], colour: str, lw: float, dashed: bool = False) -> Line2D:
+    return Line2D(list(xs), list(ys), color=colour, lw=lw, linestyle="--" if dashed else "-")
 
 
 def _fit(s: str, n: int) -> str:

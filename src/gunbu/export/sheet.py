@@ -13,6 +13,7 @@ on one image.
 from __future__ import annotations
 
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 from matplotlib.axes import Axes
@@ -168,7 +169,7 @@ def _draw_stage(ax: Axes, w: float, d: float, fs: int, lang: str = "en", small: 
     grid = [[(x, -d / 2), (x, d / 2)] for x in xs] + [[(-w / 2, z), (w / 2, z)] for z in zs]
     shades = ["#b0b0ba" if v == 0 else "#d9d9df" for v in (*xs, *zs)]  # metre grid, centre lines darker
     ax.add_collection(LineCollection(grid, colors=shades, linewidths=0.5, zorder=1.5), autolim=False)
-    grey = {"ha": "center", "va": "center", "fontsize": fs - 2, "color": "#888888"}
+    grey: dict[str, Any] = {"ha": "center", "va": "center", "fontsize": fs - 2, "color": "#888888"}
     if not small:
         for x in xs:  # metres from the centre along the back edge, and downstage (+) along the side
             ax.text(x, d / 2 + 0.2, f"{x:+.0f}" if x else "0", **grey)
@@ -193,7 +194,7 @@ def _draw_stage(ax: Axes, w: float, d: float, fs: int, lang: str = "en", small: 
         color="#333333",
     )
     ax.add_line(Line2D([-w / 2, w / 2], [-d / 2 - 0.62, -d / 2 - 0.62], color="#333333", lw=2.5))
-    side = {"va": "center", "fontsize": fs, "color": "#666666"}
+    side: dict[str, Any] = {"va": "center", "fontsize": fs, "color": "#666666"}
     ax.text(-w / 2 + 0.1, d / 2 + 0.6, text("stage_right", lang), ha="left", **side)
     ax.text(w / 2 - 0.1, d / 2 + 0.6, text("stage_left", lang), ha="right", **side)
 
