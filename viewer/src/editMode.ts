@@ -3,6 +3,7 @@
 // by eights, moves swapped, featured and unison spans, sections, names — sends it to be planned
 // again, and puts the new plan into the page in place (the music keeps playing where it was). Save
 // writes the edits file and the show folder; 3D preview bakes the new plan without saving.
+import { t } from './i18n';
 import type { Show } from './show';
 import { formationAt } from './formation';
 import { countAt } from './music';
@@ -101,7 +102,7 @@ class Studio {
   /** Send the edits; the plan that comes back replaces the page's in place. */
   async plan(path: '/api/replan' | '/api/save', doc: EditsDoc): Promise<void> {
     this.busy = true;
-    this.say(path === '/api/save' ? 'saving…' : 'planning…');
+    this.say(path === '/api/save' ? t('saving') : t('planning'));
     const t0 = performance.now();
     try {
       Object.assign(this.show, (await this.api(path, doc)) as Show);
@@ -240,7 +241,7 @@ export async function startStudio(host: StudioHost, token: string): Promise<void
   const resume = Number(new URLSearchParams(location.search).get('t'));
   if (resume > 0) host.seek(resume); // back from a 3D preview: the music where it was
   s.drawPins();
-  s.say('edit mode: drag dancers, pick shapes, swap moves; every edit is planned again');
+  s.say(t('editModeHello'));
   window.__gunbuStudio = { ready: true, edits: () => history.current, busy: () => s.busy, get replans() { return s.replans; }, map: s.map };
   s.tick();
 }

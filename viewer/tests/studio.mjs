@@ -166,3 +166,14 @@ test('a shape from the thumbnails, then the 3D preview keeps the music where it 
   assert.ok(Math.abs(now - t) < 1.0, `the music resumes where it was (${now} vs ${t})`);
   assert.equal((await page.evaluate(() => window.__gunbuStudio.edits())).formations.at(-1).shape, 'line');
 });
+
+test('the studio in Japanese (?lang=ja): the panel, the buttons and the section names', async () => {
+  await page.goto(`${url}&lang=ja`);
+  await page.waitForFunction(() => window.__gunbuViewer?.ready && window.__gunbuStudio?.ready, null, { timeout: 180_000 });
+  assert.equal(await page.locator('#studio h2').textContent(), 'スタジオ');
+  assert.equal(await page.locator('#studio-replan').textContent(), '再計画');
+  assert.equal(await page.locator('#studio-save').textContent(), '保存');
+  const labels = await page.locator('#studio-label option').allTextContents();
+  assert.ok(labels.includes('サビ') && labels.includes('Aメロ'), labels.join(' '));
+  assert.equal(await page.locator('#loop-section').textContent(), 'セクションをループ');
+});

@@ -37,6 +37,12 @@ def add_studio_parser(sub: Any, common: list[argparse.ArgumentParser]) -> None:
         "--out", type=Path, metavar="DIR", help="with a SONG: the show folder (default out/<song name>/)"
     )
     p.add_argument("--no-browser", action="store_true", help="only print the URL")
+    p.add_argument(
+        "--lang",
+        choices=("en", "ja"),
+        default=None,
+        help="the page's language (default: the browser's); with a SONG, the sheets' too",
+    )
 
 
 def run_studio(args: argparse.Namespace, progress: Progress) -> None:
