@@ -123,3 +123,24 @@ def test_japanese_formation_sheet(plan, tmp_path: Path) -> None:
     text = _text(tmp_path / "f.pdf")
     for word in ("フォーメーション", "客席", "上手", "下手", "カウント", "エイト"):
         assert word in text
+
+
+def test_generate_writes_the_count_sheets_on_request_in_japanese(tmp_path: Path) -> None:
+    from gunbu.options import ShowOptions
+    from gunbu.pipeline import generate_demo
+
+    opts = ShowOptions(
+        dancers=3, library="keyframed", render_audio=False, no_audio=True, names=("Aki", "Ben"),
+        exports=("counts",), lang="ja",
+    )  # fmt: skip
+    out = generate_demo("paper2", tmp_path / "show", opts)
+    assert sorted(p.name for p in (out / "dancers").glob("*_counts.pdf")) == [
+        f"0{k}_counts.pdf" for k in (1, 2, 3)
+    ]
+    assert "ダンサー 2 Ben" in _text(out / "counts.pdf")
+    assert '<html data-gunbu-lang="ja"' in (out / "show.html").read_text(encoding="utf-8")[:400]
+    # An earlier show with count sheets is Gunbu's own folder: written again without --force.
+    again = generate_demo(
+        "paper2", out, ShowOptions(dancers=3, library="keyframed", render_audio=False, no_audio=True)
+    )
+    assert (again / "formations.pdf").is_file()
