@@ -99,85 +99,26 @@ function buildList(root: HTMLElement, show: Show, onPick: (i: number) => void): 
   return rows;
 }
 
-export function createRehearsal(o: RehearsalOptions): Rehearsal {
-  const { show, clock, scene, camera, canvas, dancers } = o;
-  const state: RehearsalState = { mirrored: false, loop: null, markA: null, focus: null };
-  const moves = movesByDancer(show);
-  const counts = show.music.counts_s;
+/** The loop's name beside the buttons and its band on the timeline. */
+function showLoop(state: RehearsalState, band: HTMLElement, durationS: number): void {
+  const l = state.loop;
   const status = $('loop-status');
-  const loopBand = document.createElement('div');
-  loopBand.className = 'tl-loop';
-  const listRoot = $('dancer-list');
-  const rows = listRoot ? buildList(listRoot, show, (i) => setFocus(nextFocus(state.focus, i))) : [];
-  const tip = $('dancer-tip');
+  if (status) {
+    const marked = state.markA !== null ? `A = ${t('eight')} ${state.markA + 1}` : '';
+    status.textContent = l ? `${t('loopOf')} ${l.firstEight + 1}–${l.lastEight + 1}` : marked;
+  }
+  $('loop-section')?.classList.toggle('on', l !== null);
+  document.body.classList.toggle('looping', l !== null);
+  const duration = Math.max(durationS, 1e-3);
+  if (l) {
+    band.style.left = `${(l.startS / duration) * 100}%`;
+    band.style.width = `${((l.endS - l.startS) / duration) * 100}%`;
+  }
+  band.classList.toggle('hidden', l === null);
+}
 
-  const showLoop = () => {
-    const l = state.loop;
-    if (status) {
-      status.textContent = l
-        ? `${t('loopOf')} ${l.firstEight + 1}–${l.lastEight + 1}`
-        : state.markA !== null
-          ? `A = ${t('eight')} ${state.markA + 1}`
-          : '';
-    }
-    $('loop-section')?.classList.toggle('on', l !== null);
-    document.body.classList.toggle('looping', l !== null);
-    const duration = Math.max(show.duration_s, 1e-3);
-    if (l) {
-      loopBand.style.left = `${(l.startS / duration) * 100}%`;
-      loopBand.style.width = `${((l.endS - l.startS) / duration) * 100}%`;
-    }
-    loopBand.classList.toggle('hidden', l === null);
-  };
-  const setLoop = (loop: LoopRange | null) => {
-    state.loop = loop;
-    if (loop) {
-      state.markA = null;
-      const now = clock.time();
-      if (now < loop.startS || now >= loop.endS) clock.seek(loop.startS);
-    }
-    showLoop();
-  };
-  const setFocus = (focus: Focus) => {
-    state.focus = focus;
-    applyFocus(dancers, focus);
-    rows.forEach((r, i) => {
-      r.classList.toggle('on', focus?.dancer === i);
-      r.dataset.focus = focus?.dancer === i ? focus.mode : '';
-    });
-    document.body.dataset.focus = focus ? `${focus.mode}:${focus.dancer}` : '';
-  };
-  const setMirror = (on: boolean) => {
-    state.mirrored = on;
-    // The whole world flipped about the centre line: three.js turns the faces' winding with it, and
-    // the number tags (sprites) still read the right way round.
-    scene.scale.x = on ? -1 : 1;
-    $('mirror')?.classList.toggle('on', on);
-    document.body.classList.toggle('mirrored', on);
-  };
-  const step = (direction: 1 | -1) => {
-    clock.pause();
-    clock.seek(stepCount(counts, clock.time(), direction));
-  };
-  const actions: Record<string, () => void> = {
-    m: () => setMirror(!state.mirrored),
-    l: () => setLoop(state.loop ? null : sectionLoop(show.music, clock.time())),
-    '[': () => {
-      state.loop = null;
-      state.markA = eightIndexAt(show.music, clock.time());
-      showLoop();
-    },
-    ']': () => {
-      const b = eightIndexAt(show.music, clock.time());
-      setLoop(eightsLoop(show.music, state.markA ?? b, b));
-    },
-    '\\': () => {
-      state.markA = null;
-      setLoop(null);
-    },
-    ',': () => step(-1),
-    '.': () => step(1),
-  };
+/** The buttons of index.html and the keys, both to the same actions. */
+function bindKeys(actions: Record<string, () => void>): void {
   const buttons: Record<string, string> = {
     mirror: 'm',
     'loop-section': 'l',
@@ -194,30 +135,23 @@ export function createRehearsal(o: RehearsalOptions): Rehearsal {
   }
   window.addEventListener('keydown', (e) => {
     if (e.ctrlKey || e.metaKey || e.altKey) return;
-    if (e.target instanceof HTMLInputElement || e.target instanceof HTMLSelectElement) return;
-    if (e.target instanceof HTMLTextAreaElement) return;
+    const typing = e.target instanceof HTMLInputElement || e.target instanceof HTMLTextAreaElement;
+    if (typing || e.target instanceof HTMLSelectElement) return;
     const act = actions[e.key];
     if (!act) return;
     act();
     e.preventDefault();
   });
+}
 
-  const world = new THREE.Vector3();
-  const screenOf = (index: number) => {
-    const d = dancers[index];
-    if (!d) return null;
-    d.anchor.getWorldPosition(world).project(camera);
-    if (world.z > 1) return null;
-    return { x: ((world.x + 1) / 2) * canvas.clientWidth, y: ((1 - world.y) / 2) * canvas.clientHeight };
-  };
-  let lastCount = 0;
-  const describe = (i: number, count: number) => {
-    const d = show.dancers[i];
-    const m = moveAt(moves.get(d.id), count);
-    return { who: dancerCall(d), move: m ? plainMove(m.move) : t('noMove'), role: m?.role ?? '' };
-  };
+type Describe = (i: number) => { who: string; move: string; role: string };
+type ScreenOf = (i: number) => { x: number; y: number } | null;
+
+/** The tip over the dancer nearest the pointer (within 48 px): number, name, move and role. */
+function attachHover(canvas: HTMLCanvasElement, dancers: DancerView[], screenOf: ScreenOf, describe: Describe): void {
+  const tip = $('dancer-tip');
+  if (!tip) return;
   canvas.addEventListener('pointermove', (e) => {
-    if (!tip) return;
     const box = canvas.getBoundingClientRect();
     let best = -1;
     let bestD = 48;
@@ -229,16 +163,106 @@ export function createRehearsal(o: RehearsalOptions): Rehearsal {
     });
     tip.classList.toggle('hidden', best < 0);
     if (best < 0) return;
-    const info = describe(best, lastCount);
+    const info = describe(best);
     tip.textContent = `${info.who} · ${info.move}${info.role ? ` (${info.role})` : ''}`;
     tip.dataset.dancer = String(best);
     tip.style.left = `${e.clientX + 14}px`;
     tip.style.top = `${e.clientY + 10}px`;
   });
-  canvas.addEventListener('pointerleave', () => tip?.classList.add('hidden'));
+  canvas.addEventListener('pointerleave', () => tip.classList.add('hidden'));
+}
 
+/** Where a dancer's hips are on the canvas, in CSS pixels. */
+function projector(camera: THREE.Camera, canvas: HTMLCanvasElement, dancers: DancerView[]): ScreenOf {
+  const world = new THREE.Vector3();
+  return (index) => {
+    const d = dancers[index];
+    if (!d) return null;
+    d.anchor.getWorldPosition(world).project(camera);
+    if (world.z > 1) return null;
+    return { x: ((world.x + 1) / 2) * canvas.clientWidth, y: ((1 - world.y) / 2) * canvas.clientHeight };
+  };
+}
+
+/** The actions of the keys and buttons on the state. */
+function rehearsalActions(o: RehearsalOptions, state: RehearsalState, redraw: () => void, focusRows: (f: Focus) => void) {
+  const { show, clock, scene, dancers } = o;
+  const setLoop = (loop: LoopRange | null) => {
+    state.loop = loop;
+    if (loop) {
+      state.markA = null;
+      const now = clock.time();
+      if (now < loop.startS || now >= loop.endS) clock.seek(loop.startS);
+    }
+    redraw();
+  };
+  const setMirror = (on: boolean) => {
+    state.mirrored = on;
+    // The whole world flipped about the centre line: three.js turns the faces' winding with it, and
+    // the number tags (sprites) still read the right way round.
+    scene.scale.x = on ? -1 : 1;
+    $('mirror')?.classList.toggle('on', on);
+    document.body.classList.toggle('mirrored', on);
+  };
+  const step = (direction: 1 | -1) => {
+    clock.pause();
+    clock.seek(stepCount(show.music.counts_s, clock.time(), direction));
+  };
+  const setFocus = (focus: Focus) => {
+    state.focus = focus;
+    applyFocus(dancers, focus);
+    focusRows(focus);
+    document.body.dataset.focus = focus ? `${focus.mode}:${focus.dancer}` : '';
+  };
+  const actions: Record<string, () => void> = {
+    m: () => setMirror(!state.mirrored),
+    l: () => setLoop(state.loop ? null : sectionLoop(show.music, clock.time())),
+    '[': () => {
+      state.loop = null;
+      state.markA = eightIndexAt(show.music, clock.time());
+      redraw();
+    },
+    ']': () => {
+      const b = eightIndexAt(show.music, clock.time());
+      setLoop(eightsLoop(show.music, state.markA ?? b, b));
+    },
+    '\\': () => {
+      state.markA = null;
+      setLoop(null);
+    },
+    ',': () => step(-1),
+    '.': () => step(1),
+  };
+  return { actions, setFocus };
+}
+
+export function createRehearsal(o: RehearsalOptions): Rehearsal {
+  const { show, clock, camera, canvas, dancers } = o;
+  const state: RehearsalState = { mirrored: false, loop: null, markA: null, focus: null };
+  const moves = movesByDancer(show);
+  const band = document.createElement('div');
+  band.className = 'tl-loop';
+  const redraw = () => showLoop(state, band, show.duration_s);
+  let rows: HTMLElement[] = [];
+  const { actions, setFocus } = rehearsalActions(o, state, redraw, (focus) =>
+    rows.forEach((r, i) => {
+      r.classList.toggle('on', focus?.dancer === i);
+      r.dataset.focus = focus?.dancer === i ? focus.mode : '';
+    }),
+  );
+  const listRoot = $('dancer-list');
+  if (listRoot) rows = buildList(listRoot, show, (i) => setFocus(nextFocus(state.focus, i)));
+  bindKeys(actions);
+  let lastCount = 0;
+  const describe = (i: number, count = lastCount) => {
+    const d = show.dancers[i];
+    const m = moveAt(moves.get(d.id), count);
+    return { who: dancerCall(d), move: m ? plainMove(m.move) : t('noMove'), role: m?.role ?? '' };
+  };
+  const screenOf = projector(camera, canvas, dancers);
+  attachHover(canvas, dancers, screenOf, (i) => describe(i));
   let shownCount = -1;
-  showLoop();
+  redraw();
   return {
     state,
     screenOf,
@@ -252,14 +276,13 @@ export function createRehearsal(o: RehearsalOptions): Rehearsal {
       const jump = clock.playing ? loopJump(state.loop, tS) : null;
       if (jump !== null) clock.seek(jump);
       const timeline = $('timeline');
-      if (timeline && !loopBand.isConnected) timeline.appendChild(loopBand);
+      if (timeline && !band.isConnected) timeline.appendChild(band);
       const whole = Math.floor(count);
       if (whole === shownCount) return;
       shownCount = whole;
       rows.forEach((row, i) => {
         const info = describe(i, count);
-        const cell = row.lastElementChild as HTMLElement;
-        cell.textContent = info.move;
+        (row.lastElementChild as HTMLElement).textContent = info.move;
         row.title = `${info.who}: ${info.move}${info.role ? ` (${info.role})` : ''}`;
       });
     },
