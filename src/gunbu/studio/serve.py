@@ -31,7 +31,9 @@ def show_folder(args: argparse.Namespace, progress: Progress) -> tuple[Path, Pat
         progress.info(f"editing the show already in {folder} (delete it to generate again)")
         return folder, song
     edits = args.edits if args.edits is not None and Path(args.edits).exists() else None
-    opts = ShowOptions(dancers=args.dancers, seed=args.seed, edits=edits, lang=getattr(args, "lang", None) or "en")
+    opts = ShowOptions(
+        dancers=args.dancers, seed=args.seed, edits=edits, lang=getattr(args, "lang", None) or "en"
+    )
     return generate(song, folder, opts, progress), song
 
 
@@ -55,7 +57,9 @@ def serve(args: argparse.Namespace, progress: Progress) -> None:
             f"--port {args.port}: cannot listen there ({exc.strerror}); choose another"
         ) from None
     port = sock.getsockname()[1]
-    url = f"http://{HOST}:{port}/?token={token}" + (f"&lang={args.lang}" if getattr(args, "lang", None) else "")
+    url = f"http://{HOST}:{port}/?token={token}" + (
+        f"&lang={args.lang}" if getattr(args, "lang", None) else ""
+    )
     progress.result(f"studio: {url}")
     progress.info(f"editing {folder}; edits are saved to {session.edits_path}; Ctrl-C stops")
     if not args.no_browser:
