@@ -46,6 +46,21 @@ def phrase_cue(sounding: np.ndarray, starts: np.ndarray) -> np.ndarray:
     return value
 
 
+def lead_per_unit(mel: MelodyNotes, sounding: np.ndarray, units: np.ndarray, n: int) -> np.ndarray:
+    """Per unit: the share of its counts in which the melody sounds, and the melody's mean pitch."""
+    ends = np.append(units[1:], n)
+    out = np.zeros((len(units), 2))
+    out[:, 1] = np.nan
+    cs = np.concatenate([[0.0], np.cumsum(sounding > 0)])
+    lo = np.searchsorted(mel.on, units - 0.25)
+    hi = np.searchsorted(mel.on, ends - 0.25)
+    for u, (a, b) in enumerate(zip(units, ends, strict=True)):
+        out[u, 0] = (cs[b] - cs[a]) / max(b - a, 1)
+        if hi[u] > lo[u]:
+            out[u, 1] = float(np.mean(mel.pitch[lo[u] : hi[u]]))
+    return out
+
+
 def _sections(
     score_bars: np.ndarray,
     counts_per_bar: int,
@@ -82,7 +97,10 @@ def _sections(
         cue = cue + float(PARAMS.structure.segment_cost) * figure_edges(
             mel.on, mel.pitch, units, counts_per_bar, min_counts
         )
-    st = segment(blocks, energy, max(1, int(np.ceil(min_bars / group))), cue=cue, change_only=("melody",))
+    lead = lead_per_unit(mel, melody, units, n) if mel is not None and melody is not None else None
+    st = segment(
+        blocks, energy, max(1, int(np.ceil(min_bars / group))), cue=cue, change_only=("melody",), lead=lead
+    )
     bounds = [0] + [int(units[b]) for b in st.bounds[1:-1]] + [n]
     return _merge_short(bounds, list(st.labels), min_counts)
 

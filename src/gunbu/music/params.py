@@ -77,6 +77,10 @@ class StructureParams:
     cluster_band: tuple[float, float]
     cluster_min_gap: float
     chorus_two_phrases: bool
+    chorus_unsung_floor: float
+    chorus_follow_sung: float
+    chorus_follow_register: float
+    chorus_follow_energy: float
     min_counts: int
     min_bars: int
     max_units: int

@@ -21,21 +21,47 @@ Pattern = frozenset[tuple[float, int]]
 MELODY_WORDS = ("melody", "vocal", "voice", "vox", "lead", "sing", "melo")
 
 
+def _line_score(on: np.ndarray, off: np.ndarray, pitch: np.ndarray, span_s: float) -> float:
+    """How much one track's notes look like a sung line (issue 14). A voice sings one note at a time
+    (chords and overlapping notes count against), in its register (about G3 to C6: MIDI 55-84),
+    within about an octave (10th to 90th percentile; a line that stays within a few semitones is a
+    riff), legato at syllable rate (notes held for most of the time to the next one, not a
+    sequencer's 16ths), and sounds through a good part of the song."""
+    order = np.argsort(on, kind="stable")
+    on, off = on[order], off[order]
+    starts = np.unique(np.round(on, 2))
+    chord = len(on) / max(len(starts), 1) - 1.0
+    overlap = float(np.mean(on[1:] < off[:-1] - 0.05)) if len(on) > 1 else 0.0
+    lo, med, hi = np.percentile(pitch, [10, 50, 90])
+    spread = float(hi - lo)
+    gaps = np.diff(starts)
+    ioi = float(np.median(gaps)) if len(gaps) else 0.0
+    legato = min(float(np.median(off - on)) / max(ioi, 1e-3), 1.0)
+    sounding = min(float(np.sum(np.minimum(np.append(gaps, 0.5), 1.0))) / max(span_s, 1e-3), 1.0)
+    return (
+        sounding
+        + legato
+        - 2.0 * (chord + overlap)
+        - 0.1 * max(0.0, spread - 12.0)
+        - 0.3 * max(0.0, 6.0 - spread)
+        - 0.3 * max(0.0, 55.0 - float(med))
+        - 0.1 * max(0.0, float(med) - 84.0)
+        - 2.0 * max(0.0, 0.12 - ioi) / 0.12
+    )
+
+
 def melody_track(score: Score) -> int | None:
-    """The pitched track most likely to carry the tune: high register, mostly one note at a time."""
+    """The pitched track most likely to carry the tune: the one most like a sung line."""
     pitched = ~score.is_drum
     best, best_score = None, -np.inf
     total = max(score.n_notes, 1)
+    span_s = float(score.end_s - score.onset_s.min()) if score.n_notes else 0.0
     for t in np.unique(score.track[pitched]):
         m = pitched & (score.track == t)
         k = int(m.sum())
         if k < 8 or k < 0.02 * total:
             continue
-        on = score.onset_s[m]
-        steps = np.diff(np.unique(np.round(on, 2)))  # empty when every note starts at one time
-        mono = float(np.mean(steps > 0)) if len(steps) else 0.0
-        chordiness = k / max(len(np.unique(np.round(on, 2))), 1)
-        s = float(np.median(score.pitch[m])) - 8.0 * (chordiness - 1.0) + 2.0 * mono + 0.002 * k
+        s = _line_score(score.onset_s[m], score.offset_s[m], score.pitch[m].astype(float), span_s)
         if s > best_score:
             best, best_score = int(t), s
     return best

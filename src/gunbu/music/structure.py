@@ -191,18 +191,59 @@ def cluster_segments(sim: np.ndarray, threshold: float) -> np.ndarray:
     return np.array([order.setdefault(int(c), len(order)) for c in raw], dtype=int)
 
 
-def chorus_score(reps: int, mean_len: float, energy: float) -> float:
+def chorus_score(reps: int, mean_len: float, energy: float, sung: float | None = None) -> float:
     """How much a family of segments is the chorus: the most repeated (repeats beyond the first,
     times their length) and the fullest and most energetic (energy 0..1 relative to the song's
     sections, squared: the loudest family wins over a quieter one repeated more, as verses A and B
-    merged into one family would otherwise)."""
-    return (reps - 1) * mean_len * energy**2
+    merged into one family would otherwise). With a known melody, ``sung`` (the share of the
+    family's time in which it sounds) weighs the score: the chorus is sung, an instrumental riff
+    that returns between the verses is not (issue 14)."""
+    base = (reps - 1) * mean_len * energy**2
+    if sung is not None:
+        base *= float(PARAMS.structure.chorus_unsung_floor) + sung
+    return base
+
+
+def family_returns(members: np.ndarray) -> int:
+    """How often a family comes back: its runs of consecutive segments (verse A A is one visit)."""
+    return int(np.sum(members & ~np.concatenate([[False], members[:-1]])))
+
+
+def chorus_continues(
+    labels: list[str | None], lengths: np.ndarray, e_rel: np.ndarray, lead: np.ndarray
+) -> None:
+    """A chorus of two phrases that fell into two families (issue 14): a segment right after a chorus
+    segment that is sung (melody sounding at least ``chorus_follow_sung`` of it), no lower than the
+    chorus (its melody at most ``chorus_follow_register`` semitones below the chorus's) and about as
+    full (energy at least ``chorus_follow_energy`` times the chorus's) goes on with the chorus.
+    A verse after a chorus starts lower; an instrumental interlude is not sung."""
+    p = PARAMS.structure
+    ch = np.array([lbl == "chorus" for lbl in labels])
+    if not ch.any():
+        return
+    ch_reg = float(np.average(lead[ch, 1], weights=lengths[ch]))
+    ch_e = float(np.average(e_rel[ch], weights=lengths[ch]))
+    for i in range(1, len(labels)):
+        if (
+            ch[i - 1]
+            and not ch[i]
+            and lead[i, 0] >= float(p.chorus_follow_sung)
+            and lead[i, 1] >= ch_reg - float(p.chorus_follow_register)
+            and e_rel[i] >= float(p.chorus_follow_energy) * ch_e
+        ):
+            labels[i] = "chorus"
 
 
 def label_sections(
-    clusters: np.ndarray, lengths: np.ndarray, energy: np.ndarray, min_len: int = 4
+    clusters: np.ndarray,
+    lengths: np.ndarray,
+    energy: np.ndarray,
+    min_len: int = 4,
+    lead: np.ndarray | None = None,
 ) -> list[str]:
-    """intro, A, B, C, chorus, bridge, interlude, outro from clusters, lengths (units) and energy."""
+    """intro, A, B, C, chorus, bridge, interlude, outro from clusters, lengths (units) and energy;
+    ``lead`` optionally per segment the melody's sung share and its mean pitch relative to the
+    song's (semitones), from :func:`lead_summary`."""
     k = len(clusters)
     if k == 1:
         return ["A"]
@@ -212,9 +253,12 @@ def label_sections(
     score = {}
     for c in ids:
         m = clusters == c
-        reps = int(m.sum())
+        # With a melody, a repeat is a return (sung families of consecutive verse phrases do not
+        # outnumber the chorus); without one (recordings) every segment counts.
+        reps = int(m.sum()) if lead is None else family_returns(m)
+        sung = None if lead is None else float(np.average(lead[m, 0], weights=lengths[m]))
         score[c] = chorus_score(
-            reps, float(np.mean(lengths[m])), float(np.average(e_rel[m], weights=lengths[m]))
+            reps, float(np.mean(lengths[m])), float(np.average(e_rel[m], weights=lengths[m])), sung
         )
     chorus = max(ids, key=lambda c: (score[c], -c))
     has_chorus = sum(clusters == chorus) >= 2
@@ -236,6 +280,8 @@ def label_sections(
             if follows and loud and PARAMS.structure.chorus_two_phrases:
                 for unit in at:
                     labels[unit] = "chorus"
+    if has_chorus and lead is not None:
+        chorus_continues(labels, lengths, e_rel, lead)
     first_chorus = next((i for i in range(k) if labels[i] == "chorus"), k)
     # Intro/outro: the ends when they are not chorus material, or are quieter versions of it.
     if labels[0] is None or (e_rel[0] < 0.5 and k > 2 and lengths[0] <= np.median(lengths)):
@@ -274,6 +320,15 @@ def label_sections(
     return [str(lbl) for lbl in labels]
 
 
+def lead_summary(lead: np.ndarray) -> tuple[float, float]:
+    """A span's sung share and the lead's mean pitch where it sounds (0 when it never does)."""
+    sung, pitch = lead[:, 0], lead[:, 1]
+    has = np.isfinite(pitch)
+    if not has.any():
+        return float(sung.mean()), float("nan")
+    return float(sung.mean()), float(np.average(pitch[has], weights=np.maximum(sung[has], 1e-3)))
+
+
 def segment(
     blocks: dict[str, np.ndarray],
     energy: np.ndarray,
@@ -282,6 +337,7 @@ def segment(
     snap: np.ndarray | None = None,
     cue: np.ndarray | None = None,
     change_only: tuple[str, ...] = (),
+    lead: np.ndarray | None = None,
 ) -> Structure:
     """Segment and label a song from unit-synchronous feature ``blocks`` (rows = units).
 
@@ -320,5 +376,11 @@ def segment(
     clusters = cluster_segments(sim, float(p.cluster_similarity))
     lengths = np.diff(bounds)
     seg_energy = np.array([np.mean(energy[a:b]) for a, b in zip(bounds[:-1], bounds[1:], strict=True)])
-    labels = label_sections(clusters, lengths, seg_energy, max(1, min_len))
+    seg_lead = None
+    if lead is not None and len(lead) == n:
+        seg_lead = np.array([lead_summary(lead[a:b]) for a, b in zip(bounds[:-1], bounds[1:], strict=True)])
+        has = np.isfinite(lead[:, 1])
+        mid = float(np.median(lead[has, 1])) if has.any() else 0.0
+        seg_lead[:, 1] = np.where(np.isfinite(seg_lead[:, 1]), seg_lead[:, 1] - mid, 0.0)
+    labels = label_sections(clusters, lengths, seg_energy, max(1, min_len), seg_lead)
     return Structure(tuple(bounds), tuple(labels), tuple(int(c) for c in clusters), s, nov)
