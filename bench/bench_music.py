@@ -42,6 +42,7 @@ from gunbu.music.analysis import Prepared, prepare, song_sections  # noqa: E402
 from gunbu.music.bounds import sections_from_bounds  # noqa: E402
 from music_eval import (  # noqa: E402
     GRID,
+    PACKAGED,
     cross_validate,
     cv_markdown,
     detection,
@@ -161,7 +162,7 @@ def bench_rwc(per_song: bool, cv: bool = True) -> dict:
         for cfg in GRID:
             with structure_params(**cfg):
                 by_config.append([_structure_row(p, ref, labels) for p, ref, labels in preps])
-        out["cv"] = cross_validate(by_config, STRUCTURE_KEYS)
+        out["cv"] = cross_validate(by_config, STRUCTURE_KEYS, default=GRID.index(PACKAGED))
         out["cv"]["configs"] = [GRID[c] for c in out["cv"]["chosen"]]
         cvr = out["cv"]
         log("RWC 5-fold CV held-out: " + ", ".join(f"{k} {cvr['held_out'][k]:.3f}" for k in STRUCTURE_KEYS))

@@ -122,13 +122,18 @@ def structure_params(**changes: Any) -> Iterator[None]:
                 m.PARAMS = old
 
 
-# The grid: the two decisions of the structure step that no principle fixes exactly. How much
-# evidence a boundary needs (segment_cost, against novelty on a 0..~1 scale) and how alike two
+# The grid: the three decisions of the structure step that no principle fixes exactly. How much
+# evidence a boundary needs (segment_cost, against novelty on a 0..~1 scale), how alike two
 # segments must be to be the same material (cluster_similarity, used when the dendrogram shows no
-# clear gap). The packaged values are the grid's centre.
+# clear gap) and how full a sung segment after a chorus must be to continue it
+# (chorus_follow_energy, issue 14). The packaged values are the grid's centre.
 GRID: tuple[dict[str, float], ...] = tuple(
-    {"segment_cost": c, "cluster_similarity": s} for c in (0.5, 0.7, 0.9) for s in (0.5, 0.6, 0.7)
+    {"segment_cost": c, "cluster_similarity": s, "chorus_follow_energy": e}
+    for c in (0.5, 0.7, 0.9)
+    for s in (0.5, 0.6, 0.7)
+    for e in (0.4, 0.6, 0.8)
 )
+PACKAGED = {"segment_cost": 0.7, "cluster_similarity": 0.6, "chorus_follow_energy": 0.6}
 
 
 def objective(row: Mapping[str, float]) -> float:
@@ -143,8 +148,14 @@ def cross_validate(
     keys: Sequence[str],
     k: int = 5,
     score: Callable[[Mapping[str, float]], float] = objective,
+    default: int | None = None,
 ) -> dict[str, Any]:
-    """k-fold CV over songs: ``rows_by_config[c][i]`` are song i's measures under configuration c."""
+    """k-fold CV over songs: ``rows_by_config[c][i]`` are song i's measures under configuration c.
+
+    With ``default`` (the packaged configuration's index) a fold leaves it only for a configuration
+    whose gain over it on the training songs exceeds one standard error of the per-song gain (the
+    one-standard-error rule, Hastie, Tibshirani & Friedman, ESL 7.10): with 40 training songs a
+    grid point that wins by chance is not taken for a better one."""
     n = len(rows_by_config[0])
     fold = np.arange(n) % k
     per_song = np.array([[score(r) for r in rows] for rows in rows_by_config])  # (configs, songs)
@@ -154,6 +165,10 @@ def cross_validate(
     for f in range(k):
         tr, te = np.flatnonzero(fold != f), np.flatnonzero(fold == f)
         c = int(np.argmax(per_song[:, tr].mean(axis=1)))
+        if default is not None and c != default:
+            gain = per_song[c, tr] - per_song[default, tr]
+            if gain.mean() <= gain.std(ddof=1) / np.sqrt(len(tr)):
+                c = default
         chosen.append(c)
         for i in te:
             held[i] = dict(rows_by_config[c][i])
@@ -190,10 +205,10 @@ def cv_markdown(cv: dict) -> list[str]:
     out = [
         "#### Held-out songs: 5-fold cross-validation",
         "",
-        "Songs sorted by name, song i in fold i mod 5. Per fold, `segment_cost` and `cluster_similarity` "
-        "are chosen from a 3 x 3 grid (music_eval.GRID, the packaged values at its centre) by the mean of "
+        "Songs sorted by name, song i in fold i mod 5. Per fold, `segment_cost`, `cluster_similarity` and "
+        "`chorus_follow_energy` are chosen from a 3 x 3 x 3 grid (music_eval.GRID, the packaged values at its centre) by the mean of "
         "F@3s, F@0.5s, chorus sections found and right on the four other folds, then scored on the "
-        "held-out fold. 'dev' is the chosen values' score on their training folds; the gap is what "
+        "held-out fold; a fold leaves the packaged values only for a gain beyond one standard error on its training songs (the one-standard-error rule). 'dev' is the chosen values' score on their training folds; the gap is what "
         "tuning on the songs themselves adds.",
         "",
         "| measure | held-out | dev (training folds) | gap | target (held-out) |",
@@ -204,6 +219,15 @@ def cv_markdown(cv: dict) -> list[str]:
         t = f"≥ {CV_TARGETS[k]:.2f} ({'meets' if h >= CV_TARGETS[k] else 'below'})" if k in CV_TARGETS else ""
         out.append(f"| {name} | {h:.3f} | {d:.3f} | {g:+.3f} | {t} |")
     per_fold = ", ".join(f"{f['f3']:.2f}" for f in cv["per_fold"])
-    chosen = "; ".join(f"{c['segment_cost']}/{c['cluster_similarity']}" for c in cv["configs"])
-    out += ["", f"F@3s per held-out fold: {per_fold}. Chosen segment_cost/cluster_similarity: {chosen}.", ""]
+    per_fold_ch = ", ".join(f"{f['chorus']:.2f}" for f in cv["per_fold"])
+    chosen = "; ".join(
+        "/".join(str(c.get(k, "-")) for k in ("segment_cost", "cluster_similarity", "chorus_follow_energy"))
+        for c in cv["configs"]
+    )
+    out += [
+        "",
+        f"Per held-out fold: F@3s {per_fold}; chorus found {per_fold_ch}. "
+        f"Chosen segment_cost/cluster_similarity/chorus_follow_energy: {chosen}.",
+        "",
+    ]
     return out
