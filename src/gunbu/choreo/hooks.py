@@ -7,6 +7,8 @@ the counts free, and the joins and what is left are filled through the move netw
 
 from __future__ import annotations
 
+from dataclasses import dataclass
+
 from gunbu.choreo.context import PlanContext
 from gunbu.choreo.fill import fill_timeline
 from gunbu.choreo.model import Decision
@@ -31,28 +33,49 @@ def hook_sources(designs: list[SectionDesign], rules: Rules) -> dict[int, int]:
     return out
 
 
+@dataclass(frozen=True)
+class HookReturn:
+    """One return of a hook: where its first time starts, where it starts, counts compared, its label."""
+
+    src_start: int
+    dst_start: int
+    length: int
+    label: str
+
+
 def repeat_hooks(
     tl: Timeline,
     designs: list[SectionDesign],
     returns: dict[int, int],
     graph: MoveGraph,
     ctx: PlanContext,
-) -> list[Decision]:
-    """Every return of a hook (``returns``: :func:`hook_sources`) danced as its first time, then filled."""
-    decisions = []
+) -> list[HookReturn]:
+    """Every return of a hook (``returns``: :func:`hook_sources`) danced as its first time, then filled.
+
+    The decisions are stated by :func:`hook_decisions` once the plan's later steps (stamina, mirrored
+    halves) have had their say, so the share they state is the show's."""
+    out = []
     for i in sorted(returns):
         src, dst = designs[returns[i]], designs[i]
         length = hook_copy(tl, src, dst)
         fill_timeline(tl, designs, graph, ctx, only={i})  # the joins and this time's gaps
-        share = hook_share(tl, src.start_count, dst.start_count, length)
+        out.append(HookReturn(src.start_count, dst.start_count, length, dst.texture.label))
+    return out
+
+
+def hook_decisions(tl: Timeline, hooks: list[HookReturn]) -> list[Decision]:
+    """What each return repeats of its first time, measured on the finished timeline."""
+    decisions = []
+    for h in hooks:
+        share = hook_share(tl, h.src_start, h.dst_start, h.length)
         decisions.append(
             Decision(
-                dst.start_count,
-                dst.start_count + length,
+                h.dst_start,
+                h.dst_start + h.length,
                 "hook",
                 (
-                    f"{dst.texture.label} returns: {share:.0%} of the dancers' counts repeat counts {src.start_count}–"
-                    f"{src.start_count + length - 1} move for move (the hook)"
+                    f"{h.label} returns: {share:.0%} of the dancers' counts repeat counts {h.src_start}–"
+                    f"{h.src_start + h.length - 1} move for move (the hook)"
                     + ("" if share >= 1.0 else "; the rest is this time's travel, accents and joins")
                 ),
             )

@@ -23,7 +23,7 @@ from gunbu.choreo.context import PlanContext
 from gunbu.choreo.devices import mirrored_halves
 from gunbu.choreo.fill import fill_timeline
 from gunbu.choreo.formations import choose_formations
-from gunbu.choreo.hooks import hook_sources, repeat_hooks
+from gunbu.choreo.hooks import hook_decisions, hook_sources, repeat_hooks
 from gunbu.choreo.keymotions import move_table
 from gunbu.choreo.model import Decision, Plan
 from gunbu.choreo.pins import check_names, corrected_music, place_pins
@@ -83,10 +83,11 @@ def plan(
     # Gunbu: jump budget and breaths (issue 18 item 4), first before the hooks copy their first time,
     # then for what the returns filled, leaving each hook's first time as its returns repeat it.
     decisions += keep_stamina(tl, graph, ctx, transitions)
-    decisions += repeat_hooks(tl, designs, returns, graph, ctx)
+    hooks = repeat_hooks(tl, designs, returns, graph, ctx)
     sources = tuple(sorted({(designs[j].start_count, designs[j].end_count) for j in returns.values()}))
     decisions += keep_stamina(tl, graph, ctx, transitions, keep=sources)
     decisions += mirrored_halves(tl, fp.spans, ctx)  # Gunbu's group device
+    decisions += hook_decisions(tl, hooks)  # stated on the finished timeline
     decisions.sort(key=lambda x: (x.start_count, x.end_count, x.rule))
     return Plan(
         n_dancers=n,
