@@ -9,7 +9,6 @@ show is there and was made from the same song file, options and Gunbu (the entry
 
 from __future__ import annotations
 
-import argparse
 import hashlib
 import json
 import os
@@ -17,14 +16,14 @@ import shutil
 import sys
 import tempfile
 import time
-from collections.abc import Callable, Iterable
+from collections.abc import Iterable
 from dataclasses import asdict, dataclass
 from pathlib import Path
 from typing import Any
 
 from gunbu.about import version_text
 from gunbu.errors import GunbuError, InputError
-from gunbu.options import ShowOptions, check_options, parse_exports, parse_library
+from gunbu.options import ShowOptions
 from gunbu.progress import Progress
 
 FORMAT = "gunbu.batch/1"
@@ -263,73 +262,6 @@ def _dispatch(ray: Any, batch: Batch, progress: Progress, workers: int | None) -
         bar.close()
         raise
     bar.close()
-
-
-def add_parser(
-    sub: Any, common: list[argparse.ArgumentParser], dancers: Callable[[str], int], fps: Callable[[str], int]
-) -> None:
-    """The ``gunbu batch`` command's arguments (``cli`` passes its validators)."""
-    p = sub.add_parser(
-        "batch",
-        help="generate the shows of many songs on Ray (pip install 'gunbu[batch]')",
-        description="Generate one show per song into DIR/<song name>/, one Ray task per song, with a "
-        "manifest.json of every song's result; a rerun skips the songs already made.",
-        epilog="example: gunbu batch songs/*.mid --out shows/ --dancers 5 --no-audio",
-        parents=common,
-    )
-    p.add_argument("songs", type=Path, nargs="*", metavar="SONG")
-    p.add_argument("--list", type=Path, metavar="FILE", help="a file of song paths, one a line")
-    p.add_argument("--out", type=Path, required=True, metavar="DIR", help="the catalogue's folder")
-    p.add_argument(
-        "--dancers", type=dancers, default=5, metavar="N", help="dancers in every show (default 5)"
-    )
-    p.add_argument("--seed", type=int, default=0, help="random seed (default 0)")
-    p.add_argument("--fps", type=fps, default=30, help="animation frames per second (default 30)")
-    p.add_argument("--lights", choices=("on", "off"), default="on", help="stage lighting (default on)")
-    p.add_argument(
-        "--library",
-        metavar="NAME|DIR",
-        help="the moves danced: aist (motion capture, default) or keyframed; or a folder of moves "
-        "imported with 'gunbu import-bvh', added to them",
-    )
-    p.add_argument(
-        "--style",
-        default="auto",
-        metavar="GENRE[,GENRE]",
-        help="genres of the aist moves: auto (default, from each song's tempo and energy) or a list",
-    )
-    p.add_argument("--export", metavar="KIND[,KIND]", help="also write mmd, vrma or all for every show")
-    p.add_argument("--no-audio", action="store_true", help="build the shows without sound")
-    p.add_argument("--stage", metavar="WxD", help="stage size in metres (default 10x8)")
-    p.add_argument("--address", metavar="RAY_ADDRESS", help="an existing Ray cluster (default: a local Ray)")
-    p.add_argument("--workers", type=int, metavar="K", help="songs at once (default: every core)")
-
-
-def command(args: argparse.Namespace, progress: Progress, stage: tuple[float, float] | None) -> None:
-    """``gunbu batch``: check the arguments, run, print the summary; Ctrl-C stops with the manifest kept."""
-    paths = list(args.songs) + (read_song_list(args.list) if args.list else [])
-    if args.workers is not None and args.workers < 1:
-        raise InputError(f"--workers must be at least 1, got {args.workers}")
-    library, library_dir = parse_library(args.library)
-    opts = ShowOptions(
-        dancers=args.dancers,
-        seed=args.seed,
-        fps=args.fps,
-        lights=args.lights == "on",
-        library=library,
-        library_dir=library_dir.resolve() if library_dir else None,
-        style=args.style,
-        exports=parse_exports(args.export),
-        no_audio=args.no_audio,
-        stage=stage,
-    )
-    check_options(opts)  # a bad genre, library or export is one line now rather than one per song
-    try:
-        batch = run_batch(plan_songs(paths), args.out, opts, progress, args.address, args.workers)
-    except KeyboardInterrupt:
-        sys.stderr.write(f"gunbu: interrupted; the finished songs are listed in {args.out / MANIFEST}\n")
-        raise SystemExit(130) from None
-    progress.result(summary(batch))
 
 
 def summary(batch: Batch) -> str:

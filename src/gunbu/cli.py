@@ -5,7 +5,7 @@ Every expected failure is a :class:`~gunbu.errors.GunbuError`; ``main`` turns it
 
 The commands' parsers and handlers live by concept: :mod:`gunbu.cli_music` (analyze),
 :mod:`gunbu.cli_show` (generate, demo, evaluate), :mod:`gunbu.cli_library` (formations, moves,
-import-bvh, retarget), :mod:`gunbu.cli_render` (render), :mod:`gunbu.batch` and :mod:`gunbu.studio`;
+import-bvh, retarget), :mod:`gunbu.cli_render` (render), :mod:`gunbu.cli_batch` (batch) and :mod:`gunbu.studio`;
 their value types in :mod:`gunbu.cli_args`.
 """
 
@@ -17,10 +17,8 @@ import sys
 import warnings
 from collections.abc import Callable, Sequence
 
-from gunbu import cli_args
 from gunbu.about import version_text
-from gunbu.batch import add_parser as add_batch_parser
-from gunbu.batch import command as batch_command
+from gunbu.cli_batch import add_batch_command, batch_command
 from gunbu.cli_library import (
     add_library_commands,
     formations_command,
@@ -116,7 +114,7 @@ def build_parser() -> argparse.ArgumentParser:
     add_show_commands(sub, common)
     add_render_command(sub, common)
     add_library_commands(sub, common)
-    add_batch_parser(sub, common, cli_args.dancers, cli_args.fps)
+    add_batch_command(sub, common)
     add_studio_parser(sub, common)
     return parser
 
@@ -132,10 +130,6 @@ def _run(args: argparse.Namespace) -> int:
     return 0
 
 
-def _batch(args: argparse.Namespace, progress: Progress) -> None:
-    batch_command(args, progress, cli_args.parse_stage(args.stage))
-
-
 COMMANDS: dict[str, Callable[[argparse.Namespace, Progress], None]] = {
     "analyze": analyze_command,
     "generate": generate_command,
@@ -145,7 +139,7 @@ COMMANDS: dict[str, Callable[[argparse.Namespace, Progress], None]] = {
     "import-bvh": import_bvh_command,
     "retarget": retarget_command,
     "evaluate": evaluate_command,
-    "batch": _batch,
+    "batch": batch_command,
     "render": render_command,
     "studio": run_studio,
 }

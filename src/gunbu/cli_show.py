@@ -61,6 +61,22 @@ def add_show_commands(sub: Any, common: list[argparse.ArgumentParser]) -> None:
     )
 
 
+def add_library_options(p: argparse.ArgumentParser, style_choices: str) -> None:
+    """``--library NAME|DIR`` and ``--style GENRE[,GENRE]`` (``generate``, ``demo`` and ``batch``)."""
+    p.add_argument(
+        "--library",
+        metavar="NAME|DIR",
+        help="the moves danced: aist (motion capture, default) or keyframed; or a folder of moves "
+        "imported with 'gunbu import-bvh', added to them",
+    )
+    p.add_argument(
+        "--style",
+        default="auto",
+        metavar="GENRE[,GENRE]",
+        help=f"genres of the aist moves: {style_choices}",
+    )
+
+
 def _add_show_options(p: argparse.ArgumentParser) -> None:
     p.add_argument(
         "--dancers", type=cli_args.dancers, default=5, metavar="N", help="number of dancers, 1-64 (default 5)"
@@ -79,18 +95,7 @@ def _add_show_options(p: argparse.ArgumentParser) -> None:
         "(dancers/NN.vrma, VRM Animation); all for both",
     )
     p.add_argument("--lights", choices=("on", "off"), default="on", help="stage lighting (default on)")
-    p.add_argument(
-        "--library",
-        metavar="NAME|DIR",
-        help="the moves danced: aist (motion capture, default) or keyframed; or a folder of moves "
-        "imported with 'gunbu import-bvh', added to them",
-    )
-    p.add_argument(
-        "--style",
-        default="auto",
-        metavar="GENRE[,GENRE]",
-        help=f"genres of the aist moves: auto (default, from tempo and energy) or any of {', '.join(GENRES)}",
-    )
+    add_library_options(p, f"auto (default, from tempo and energy) or any of {', '.join(GENRES)}")
     p.add_argument("--audio", type=Path, metavar="FILE", help="use this recording as the show's music")
     p.add_argument(
         "--audio-offset",

@@ -1,0 +1,71 @@
+"""The command line of ``gunbu batch`` (the catalogue itself: :mod:`gunbu.batch`)."""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from pathlib import Path
+from typing import Any
+
+from gunbu import batch, cli_args
+from gunbu.cli_show import add_library_options
+from gunbu.errors import InputError
+from gunbu.options import ShowOptions, check_options, parse_exports, parse_library
+from gunbu.progress import Progress
+
+
+def add_batch_command(sub: Any, common: list[argparse.ArgumentParser]) -> None:
+    """The ``gunbu batch`` command's arguments."""
+    p = sub.add_parser(
+        "batch",
+        help="generate the shows of many songs on Ray (pip install 'gunbu[batch]')",
+        description="Generate one show per song into DIR/<song name>/, one Ray task per song, with a "
+        "manifest.json of every song's result; a rerun skips the songs already made.",
+        epilog="example: gunbu batch songs/*.mid --out shows/ --dancers 5 --no-audio",
+        parents=common,
+    )
+    p.add_argument("songs", type=Path, nargs="*", metavar="SONG")
+    p.add_argument("--list", type=Path, metavar="FILE", help="a file of song paths, one a line")
+    p.add_argument("--out", type=Path, required=True, metavar="DIR", help="the catalogue's folder")
+    p.add_argument(
+        "--dancers", type=cli_args.dancers, default=5, metavar="N", help="dancers in every show (default 5)"
+    )
+    p.add_argument("--seed", type=int, default=0, help="random seed (default 0)")
+    p.add_argument("--fps", type=cli_args.fps, default=30, help="animation frames per second (default 30)")
+    p.add_argument("--lights", choices=("on", "off"), default="on", help="stage lighting (default on)")
+    add_library_options(p, "auto (default, from each song's tempo and energy) or a list")
+    p.add_argument("--export", metavar="KIND[,KIND]", help="also write mmd, vrma or all for every show")
+    p.add_argument("--no-audio", action="store_true", help="build the shows without sound")
+    p.add_argument("--stage", metavar="WxD", help="stage size in metres (default 10x8)")
+    p.add_argument("--address", metavar="RAY_ADDRESS", help="an existing Ray cluster (default: a local Ray)")
+    p.add_argument("--workers", type=int, metavar="K", help="songs at once (default: every core)")
+
+
+def batch_command(args: argparse.Namespace, progress: Progress) -> None:
+    """``gunbu batch``: check the arguments, run, print the summary; Ctrl-C stops with the manifest kept."""
+    stage = cli_args.parse_stage(args.stage)
+    paths = list(args.songs) + (batch.read_song_list(args.list) if args.list else [])
+    if args.workers is not None and args.workers < 1:
+        raise InputError(f"--workers must be at least 1, got {args.workers}")
+    library, library_dir = parse_library(args.library)
+    opts = ShowOptions(
+        dancers=args.dancers,
+        seed=args.seed,
+        fps=args.fps,
+        lights=args.lights == "on",
+        library=library,
+        library_dir=library_dir.resolve() if library_dir else None,
+        style=args.style,
+        exports=parse_exports(args.export),
+        no_audio=args.no_audio,
+        stage=stage,
+    )
+    check_options(opts)  # a bad genre, library or export is one line now rather than one per song
+    try:
+        made = batch.run_batch(batch.plan_songs(paths), args.out, opts, progress, args.address, args.workers)
+    except KeyboardInterrupt:
+        sys.stderr.write(
+            f"gunbu: interrupted; the finished songs are listed in {args.out / batch.MANIFEST}\n"
+        )
+        raise SystemExit(130) from None
+    progress.result(batch.summary(made))
