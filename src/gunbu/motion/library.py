@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import contextlib
 import hashlib
 import json
 import os
@@ -332,18 +333,34 @@ def _built_clips() -> list[Clip]:
         return build()
     if path.is_file():
         try:
-            return _load_clips(path)
+            clips = _load_clips(path)
         except Exception:  # noqa: BLE001 - a damaged or foreign cache file is rebuilt, never trusted
             pass
+        else:
+            with contextlib.suppress(OSError):
+                os.utime(path)  # in use: the pruning of other installations keeps the recent ones
+            return clips
     clips = build()
     try:
         _save_clips(path, clips)
-        for old in path.parent.glob("builtin-moves-*.npz"):  # caches of earlier data or code
-            if old != path:
-                old.unlink(missing_ok=True)
+        _prune(path)
     except OSError:
         pass  # a read-only home still works, only without the cache
     return clips
+
+
+# Caches of other data or code are kept, the most recent few: two installations sharing one cache
+# folder (two virtual environments, two checkouts) would otherwise delete each other's cache on every
+# run and rebuild the moves each time (1.5 s of CPU per generate measured on a shared machine).
+KEEP_CACHES = 4
+
+
+def _prune(path: Path) -> None:
+    """Delete the oldest move caches beside ``path``, keeping ``KEEP_CACHES`` (``path`` among them)."""
+    others = [p for p in path.parent.glob("builtin-moves-*.npz") if p != path]
+    others.sort(key=lambda p: p.stat().st_mtime, reverse=True)
+    for old in others[KEEP_CACHES - 1 :]:
+        old.unlink(missing_ok=True)
 
 
 @lru_cache(maxsize=1)
