@@ -7,6 +7,7 @@ draws among the closest few with the seeded generator, so seeds give different b
 from __future__ import annotations
 
 from dataclasses import dataclass
+from functools import cache
 
 import numpy as np
 
@@ -105,9 +106,15 @@ def hit_offset(move: MoveInfo) -> int:
 
     Hits lie in 0..counts; a hit on the last frame is the first count of the loop's next turn.
     """
-    if not move.hits:
+    return _hit_offset(move.hits, move.counts)
+
+
+@cache
+def _hit_offset(hits: tuple[float, ...], counts: int) -> int:
+    # Kept per (hits, counts): the accent placement asks it of every move for every accent (issue 16).
+    if not hits:
         return 0
-    return int(round(min(h % move.counts for h in move.hits))) % move.counts
+    return int(round(min(h % counts for h in hits))) % counts
 
 
 def downbeat_moves(moves: dict[str, MoveInfo], max_counts: int = 4, min_energy: float = 0.4) -> list[str]:
@@ -196,10 +203,13 @@ def drum_moves(
     """
     tol = hit_tolerance(pattern_hits, tol)
     scored = []
+    match: dict[tuple[tuple[float, ...], int], float] = {}  # moves and their mirrors share their hits
     for n, m in moves.items():
         if m.travels or m.category not in DANCE_CATEGORIES or not m.hits or unit_counts % m.counts:
             continue
-        score = hit_match(m, pattern_hits, unit_counts, tol)
+        score = match.get((m.hits, m.counts))
+        if score is None:
+            score = match[m.hits, m.counts] = hit_match(m, pattern_hits, unit_counts, tol)
         if score >= min_match:
             scored.append((round(score, 3), n))
     out: list[tuple[str, float]] = []

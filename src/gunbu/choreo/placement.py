@@ -9,6 +9,8 @@ Groups are read from where the dancers stand (:mod:`gunbu.choreo.allocation`).
 
 from __future__ import annotations
 
+from functools import cache
+
 import numpy as np
 
 import gunbu.choreo.allocation as alloc
@@ -138,7 +140,8 @@ def _accent_options(preferred: str, moves: dict[str, MoveInfo]) -> list[str]:
     count: when the chosen one does not fit between its neighbours, the accent still gets a hit."""
     pool = [n for n in accent_moves(moves) if n != preferred]
     pool.sort(key=lambda n: (moves[n].counts, abs(moves[n].energy - moves[preferred].energy), n))
-    extra = [n for n in downbeat_moves(moves, min_energy=0.0) if n != preferred and n not in pool]
+    taken = set(pool)
+    extra = [n for n in downbeat_moves(moves, min_energy=0.0) if n != preferred and n not in taken]
     extra.sort(key=lambda n: (moves[n].counts, -moves[n].energy, n))
     return [preferred, *pool, *extra]
 
@@ -174,6 +177,8 @@ def _place_accents(
     t = d.texture
     out: list[Decision] = []
     everyone = list(range(tl.n))
+    # One list per accent move (issue 16: made for every accent, it was a tenth of the planner).
+    options_of = cache(lambda preferred: _accent_options(preferred, moves))
     far, close = list(t.far_accents), list(t.close_accents)
     if tl.n == 1:  # a soloist takes every accent: there is nobody to alternate with
         far, close = far + close, []
@@ -183,7 +188,7 @@ def _place_accents(
             tl,
             everyone,
             a,
-            _accent_options(d.accent_move[a.count - t.start_count], moves),
+            options_of(d.accent_move[a.count - t.start_count]),
             moves,
             need_all=False,
         )
@@ -198,7 +203,7 @@ def _place_accents(
         out.append(Decision(start, start + length, "accent_unison", f"{name}: {why}", tuple(took)))
     # METHOD §3.2(1): close accents alternate between individuals or groups.
     for i, a in enumerate(sorted(close, key=lambda a: a.count)):
-        options = _accent_options(d.accent_move[a.count - t.start_count], moves)
+        options = options_of(d.accent_move[a.count - t.start_count])
         groups, split = _split_groups(_positions_at(spans, a.count), d.split or "lr")
         placed: list[int] = []
         for j in range(len(groups)):
