@@ -6,7 +6,6 @@ import multiprocessing
 import os
 import pickle
 import tempfile
-import warnings
 from pathlib import Path
 
 from gunbu.choreo import Plan
@@ -20,6 +19,7 @@ from gunbu.export import (
     write_viewer,
 )
 from gunbu.export.audio import start_render
+from gunbu.export.sheet_file import draw_sheet_file
 from gunbu.export.vmd import write_camera_vmd, write_dancer_vmd, write_mmd_readme
 from gunbu.export.vrma import write_vrma
 from gunbu.fonts import missing_font_note
@@ -32,19 +32,6 @@ from gunbu.options import ShowOptions, check_song_path
 from gunbu.progress import Progress
 from gunbu.show import BakedShow, bake, build_document, write_show_json
 from gunbu.stage import Stage
-
-
-def _draw_sheet(plan_file: str, pdf: str, png: str) -> None:
-    warnings.simplefilter("ignore")  # a spawned process: the command line's filter is not inherited
-    try:
-        from gunbu.export.sheet import write_formation_sheet
-
-        plan = pickle.loads(Path(plan_file).read_bytes())
-        Path(plan_file).unlink(missing_ok=True)
-        write_formation_sheet(plan, Path(pdf), Path(png))
-    except BaseException:  # the parent draws it again and reports the error in its one line
-        raise SystemExit(1) from None
-
 
 # False where the process lives on (a batch worker): the sheet is drawn in it, matplotlib loaded once.
 SHEET_IN_SECOND_PROCESS = True
@@ -68,7 +55,7 @@ class SheetWriter:
             with os.fdopen(fd, "wb") as f:
                 pickle.dump(plan, f, protocol=pickle.HIGHEST_PROTOCOL)
             ctx = multiprocessing.get_context("spawn")
-            self.proc = ctx.Process(target=_draw_sheet, args=(name, str(pdf), str(png)), daemon=True)
+            self.proc = ctx.Process(target=draw_sheet_file, args=(name, str(pdf), str(png)), daemon=True)
             self.proc.start()
         except Exception:  # no second process here (e.g. a restricted sandbox): draw in finish()
             self.proc = None

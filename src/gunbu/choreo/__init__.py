@@ -1,8 +1,33 @@
-"""The choreography planner: key motions, move allocation and formation choice (METHOD §3.1–3.4)."""
+"""The choreography planner: key motions, move allocation and formation choice (METHOD §3.1–3.4).
+
+The names are loaded when first used (PEP 562): a process that only reads a plan (the formation
+sheet's, issue 16) needs :mod:`gunbu.choreo.model`, not the planner and everything it loads.
+"""
 
 from __future__ import annotations
 
-from gunbu.choreo.model import Decision, FormationSpan, MoveSlot, Plan, TransitionSpan
-from gunbu.choreo.planner import plan
+import importlib
+from typing import TYPE_CHECKING, Any
+
+if TYPE_CHECKING:
+    from gunbu.choreo.model import Decision, FormationSpan, MoveSlot, Plan, TransitionSpan
+    from gunbu.choreo.planner import plan
+
+_WHERE = {
+    "Decision": "model",
+    "FormationSpan": "model",
+    "MoveSlot": "model",
+    "Plan": "model",
+    "TransitionSpan": "model",
+    "plan": "planner",
+}
 
 __all__ = ["Decision", "FormationSpan", "MoveSlot", "Plan", "TransitionSpan", "plan"]
+
+
+def __getattr__(name: str) -> Any:
+    if name not in _WHERE:
+        raise AttributeError(f"module 'gunbu.choreo' has no attribute {name!r}")
+    value = getattr(importlib.import_module(f"gunbu.choreo.{_WHERE[name]}"), name)
+    globals()[name] = value
+    return value

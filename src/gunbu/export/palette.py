@@ -1,17 +1,49 @@
 """Colour helpers and the mannequin data file for the exporters.
 
-Which colour dancer k wears is decided in one place, :func:`gunbu.show.colors.dancer_color`, so
-scene.glb, formations.pdf and show.json agree; this module converts those colours for glTF.
+Which colour dancer k wears is decided in one place, :func:`dancer_color` (also
+``gunbu.show.colors.dancer_color``), so scene.glb, formations.pdf and show.json agree; this module
+also converts those colours for glTF.
 """
 
 from __future__ import annotations
 
+import colorsys
 import json
 from functools import lru_cache
 from importlib import resources
 from typing import Any
 
 from gunbu.errors import DataError
+
+# Twelve well-separated hues first (readable on a dark stage and on paper), then golden-ratio hues.
+BASE_PALETTE = (
+    "#e6194b",
+    "#3cb44b",
+    "#ffe119",
+    "#4363d8",
+    "#f58231",
+    "#911eb4",
+    "#42d4f4",
+    "#f032e6",
+    "#bfef45",
+    "#fabed4",
+    "#469990",
+    "#dcbeff",
+)
+
+
+def dancer_color(k: int) -> str:
+    """Colour of dancer ``k`` (0-based) as ``#rrggbb``."""
+    if k < len(BASE_PALETTE):
+        return BASE_PALETTE[k]
+    hue = (0.13 + 0.618033988749895 * k) % 1.0
+    light = 0.55 if k % 2 else 0.45
+    r, g, b = colorsys.hls_to_rgb(hue, light, 0.75)
+    return f"#{round(r * 255):02x}{round(g * 255):02x}{round(b * 255):02x}"
+
+
+def dancer_colors(n: int) -> list[str]:
+    return [dancer_color(k) for k in range(n)]
 
 
 @lru_cache(maxsize=1)

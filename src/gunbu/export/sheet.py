@@ -22,10 +22,9 @@ from matplotlib.ticker import NullLocator
 
 from gunbu.choreo.model import Plan, TransitionSpan
 from gunbu.errors import InputError
-from gunbu.export.palette import text_color_on
+from gunbu.export.palette import dancer_color, text_color_on
 from gunbu.fonts import use_sheet_fonts
 from gunbu.music.model import MusicAnalysis
-from gunbu.show.colors import dancer_color
 
 PAGE_IN = (8.27, 5.83)  # A5 landscape: two to an A4 sheet when printed
 PATH_SAMPLES = 16
