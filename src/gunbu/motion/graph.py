@@ -19,6 +19,7 @@ import numpy as np
 from scipy.spatial.distance import cdist
 
 from gunbu.errors import DataError, InputError
+from gunbu.motion.graph_cache import cached_weights, weights_key
 from gunbu.motion.skeleton import SKELETON, Skeleton
 from gunbu.sequencing import CountLattice
 
@@ -59,6 +60,34 @@ def _join_features(
     return pos[:, 0].reshape(flat), v_start.reshape(flat), pos[:, 3].reshape(flat), v_end.reshape(flat)
 
 
+def _weights(
+    joins: list[tuple[np.ndarray, np.ndarray, float]],
+    energy: np.ndarray,
+    styles: np.ndarray,
+    skeleton: Skeleton,
+) -> np.ndarray:
+    """Edge weights a -> b of every pair of moves (see the module docstring)."""
+    start_p, start_v, end_p, end_v = _join_features(joins, skeleton)
+    n_joints = skeleton.n_joints
+    # Mean per-joint distance: cdist on the flattened vectors gives the RMS-like norm; normalise.
+    pose = cdist(end_p, start_p) / np.sqrt(n_joints)
+    vel = cdist(end_v, start_v) / np.sqrt(n_joints)
+    weights = (
+        W_POSE * pose
+        + W_VELOCITY * vel
+        + W_ENERGY_STEP * np.abs(energy[:, None] - energy[None, :])
+        + W_STYLE * (styles[:, None] != styles[None, :])
+    )
+    weights[np.diag_indices(len(energy))] += W_REPEAT
+    result: np.ndarray = weights
+    return result
+
+
+def _join_arrays(joins: list[tuple[np.ndarray, np.ndarray, float]]) -> list[np.ndarray]:
+    return [np.concatenate([j[0] for j in joins]), np.concatenate([j[1] for j in joins]),
+            np.array([j[2] for j in joins], dtype=float)]  # fmt: skip
+
+
 class MoveGraph:
     """The transition network over a library's moves."""
 
@@ -69,25 +98,19 @@ class MoveGraph:
         if not self.names:
             raise InputError("the move library is empty; nothing to build a transition network from")
         self.index = {n: i for i, n in enumerate(self.names)}
-        start_p, start_v, end_p, end_v = _join_features(library.join_frames(self.names), skeleton)
+        joins = library.join_frames(self.names)
         tags = [library.tags_of(n) for n in self.names]
-        n_joints = skeleton.n_joints
-        # Mean per-joint distance: cdist on the flattened vectors gives the RMS-like norm; normalise.
-        pose = cdist(end_p, start_p) / np.sqrt(n_joints)
-        vel = cdist(end_v, start_v) / np.sqrt(n_joints)
         self.energy = np.array([t.energy for t in tags])
         self.counts = np.array([library.counts_of(n) for n in self.names], dtype=int)
         self.category = np.array([t.category for t in tags])
         self.focus = np.array([t.focus for t in tags])
         self.travels = np.array([t.travels for t in tags])
-        styles = np.array([t.style for t in tags])
-        self.weights = (
-            W_POSE * pose
-            + W_VELOCITY * vel
-            + W_ENERGY_STEP * np.abs(self.energy[:, None] - self.energy[None, :])
-            + W_STYLE * (styles[:, None] != styles[None, :])
+        styles = [t.style for t in tags]
+        self.weights = cached_weights(
+            lambda: weights_key(_join_arrays(joins) + [self.energy], styles, self.names, skeleton),
+            len(self.names),
+            lambda: _weights(joins, self.energy, np.array(styles), skeleton),
         )
-        self.weights[np.diag_indices(len(self.names))] += W_REPEAT
         self._networks: dict[tuple[str | None, bool], tuple[np.ndarray, tuple[np.ndarray, ...]]] = {}
         self._reduced: dict[frozenset[str], MoveGraph] = {}
 
