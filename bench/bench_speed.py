@@ -7,7 +7,8 @@
    CPU seconds of the command and every process it started (the formation sheet's), peak memory
    (targets 1.5 s wall, 2 s CPU, 600 MB).
 2. Per step, in one process: CPU seconds of the imports (`python -X importtime` of gunbu.build) and of
-   each stage of gunbu.build.build_show, so the fresh-process figure can be read.
+   each stage of gunbu.build.build_show, so the fresh-process figure can be read; and the CPU of the
+   formation sheet's second process alone (it runs beside the bake).
 3. With sound: one fresh `gunbu generate SONG --dancers 7` (FluidSynth + LAME from the start, in
    parallel with the stages): wall seconds (target 8 s) and the MP3's size.
 
@@ -57,6 +58,27 @@ def import_cpu_s() -> float:
     return float(res.stdout.strip())
 
 
+def sheet_process_cpu_s(song: Path, folder: Path) -> float:
+    """CPU seconds of the formation sheet's second process alone (a fresh process, as generate spawns
+    it: gunbu.export.sheet_file with the pickled plan)."""
+    import pickle
+
+    from gunbu.choreo import plan
+    from gunbu.motion import Library
+    from gunbu.music import analyze
+    from gunbu.stage import Stage
+
+    the_plan = plan(analyze(song), DANCERS, Library.vocabulary(), Stage(), 0)
+    folder.mkdir(parents=True, exist_ok=True)
+    plan_file = folder / "plan.pickle"
+    plan_file.write_bytes(pickle.dumps(the_plan, protocol=pickle.HIGHEST_PROTOCOL))
+    code = (
+        "from gunbu.export.sheet_file import draw_sheet_file\n"
+        f"draw_sheet_file({str(plan_file)!r}, {str(folder / 'f.pdf')!r}, {str(folder / 'f.png')!r})"
+    )
+    return fresh_run([sys.executable, "-c", code])[1]
+
+
 def step_times(song: Path, folder: Path) -> list[tuple[str, float]]:
     """CPU seconds of each stage of build_show, in this process (imports excluded)."""
     import gunbu.build as build
@@ -102,6 +124,7 @@ def main() -> None:
         peak = max(r[2] for r in runs)
         imports = import_cpu_s()
         steps = step_times(song, Path(tmp) / "steps")
+        sheet_cpu = sheet_process_cpu_s(song, Path(tmp) / "sheet")
         sound = None
         if not args.no_sound:
             sound = fresh_run(cmd + ["--out", str(Path(tmp) / "sound")])
@@ -129,6 +152,9 @@ def main() -> None:
     lines += ["", "CPU seconds per step, in one process:", "", "| step | CPU s |", "|---|---|"]
     lines.append(f"| imports (`import gunbu.build`, fresh process) | {imports:.2f} |")
     lines += [f"| {what} | {s:.2f} |" for what, s in steps]
+    lines.append(
+        f"| formation sheet, its second process (fresh, in parallel with the bake) | {sheet_cpu:.2f} |"
+    )
     print("\n".join(lines))
 
 
