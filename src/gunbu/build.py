@@ -6,7 +6,6 @@ import multiprocessing
 import os
 import pickle
 import tempfile
-import warnings
 from pathlib import Path
 
 from gunbu.choreo import Plan
@@ -20,6 +19,7 @@ from gunbu.export import (
     write_viewer,
 )
 from gunbu.export.audio import start_render
+from gunbu.export.sheet_file import draw_sheet_file, write_sheets
 from gunbu.export.vmd import write_camera_vmd, write_dancer_vmd, write_mmd_readme
 from gunbu.export.vrma import write_vrma
 from gunbu.fonts import missing_font_note
@@ -32,28 +32,6 @@ from gunbu.options import ShowOptions, check_song_path
 from gunbu.progress import Progress
 from gunbu.show import BakedShow, bake, build_document, write_show_json
 from gunbu.stage import Stage
-
-
-def _draw_sheet(plan_file: str, pdf: str, png: str, lang: str = "en", counts: str = "") -> None:
-    warnings.simplefilter("ignore")  # a spawned process: the command line's filter is not inherited
-    try:
-        plan = pickle.loads(Path(plan_file).read_bytes())
-        Path(plan_file).unlink(missing_ok=True)
-        _write_sheets(plan, Path(pdf), Path(png), lang, Path(counts) if counts else None)
-    except BaseException:  # the parent draws it again and reports the error in its one line
-        raise SystemExit(1) from None
-
-
-def _write_sheets(plan: Plan, pdf: Path, png: Path, lang: str, counts: Path | None) -> None:
-    """formations.pdf/png and, when ``counts`` names the show folder, the count sheets in it."""
-    from gunbu.export.sheet import write_formation_sheet
-
-    write_formation_sheet(plan, pdf, png, lang)
-    if counts is not None:
-        from gunbu.export.counts import write_count_sheets
-
-        write_count_sheets(plan, counts, lang)
-
 
 # False where the process lives on (a batch worker): the sheet is drawn in it, matplotlib loaded once.
 SHEET_IN_SECOND_PROCESS = True
@@ -81,7 +59,7 @@ class SheetWriter:
                 pickle.dump(plan, f, protocol=pickle.HIGHEST_PROTOCOL)
             ctx = multiprocessing.get_context("spawn")
             args = (name, str(pdf), str(png), lang, str(counts) if counts else "")
-            self.proc = ctx.Process(target=_draw_sheet, args=args, daemon=True)
+            self.proc = ctx.Process(target=draw_sheet_file, args=args, daemon=True)
             self.proc.start()
         except Exception:  # no second process here (e.g. a restricted sandbox): draw in finish()
             self.proc = None
@@ -102,7 +80,7 @@ class SheetWriter:
             if self.proc.exitcode == 0 and self.pdf.exists() and self.png.exists() and counted:
                 return
         # matplotlib takes a second to import: only here when the second process could not draw it
-        _write_sheets(self.plan, self.pdf, self.png, self.lang, self.counts)
+        write_sheets(self.plan, self.pdf, self.png, self.lang, self.counts)
 
 
 def build_show(

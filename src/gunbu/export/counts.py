@@ -26,10 +26,10 @@ from matplotlib.patches import Circle, Rectangle
 
 from gunbu.choreo.model import Plan
 from gunbu.errors import InputError
+from gunbu.export.palette import dancer_color
 from gunbu.export.sheet import _clock, _plain
 from gunbu.export.sheet_text import role_name, section_name, text
 from gunbu.fonts import use_sheet_fonts
-from gunbu.show.colors import dancer_color
 
 A4_IN = (8.27, 11.69)
 ROWS_PER_PAGE = 15
