@@ -10,14 +10,16 @@ pose distances in 3-second windows, and diversity):
   sFM, same conversion). A generated show can at best come close to this;
 - **library moves**: the library's whole eights (and its basic moves looped), the best a planner
   drawing from the library could do;
-- **shows**: Gunbu's default show (the AIST++ moves, ``--style auto``), the same planner with
-  ``--library keyframed``, and the random baseline (``gunbu.metrics.baseline``), on RWC dev songs,
-  5 dancers;
+- **shows**: Gunbu's default library danced as the independent check dances it — one song per genre,
+  ``--style GENRE`` (10 songs: every genre; fewer songs: the first genres, and then the reference and
+  the floor are those genres' real dance only, so the ratios stay like for like) — then the same songs
+  with ``--style auto``, with ``--library keyframed``, and the random baseline
+  (``gunbu.metrics.baseline``); RWC dev songs, 5 dancers;
 - physical sanity of each: foot skating (Lodge, every low foot), foot skating on planted frames (the
   moves' contact labels, shows only), floor penetration, joint limits.
 
-    .venv/bin/python bench/bench_realism.py              # 4 songs
-    .venv/bin/python bench/bench_realism.py --songs 2
+    .venv/bin/python bench/bench_realism.py              # 10 songs, one per genre
+    .venv/bin/python bench/bench_realism.py --songs 2    # 2 genres (break, pop), against those genres' real dance
 
 Prints the '## Realism' Markdown section to stdout (docs/BENCHMARKS.md convention).
 """
@@ -100,14 +102,18 @@ def library_items() -> list[tuple[np.ndarray, float, np.ndarray]]:
 
 
 PLANTED: dict[str, list[float]] = {}
+_MUSIC: dict[Path, object] = {}
 
 
 def show_items(
-    songs: list[Path], kind: str, dancers: int = 5
+    songs: list[tuple[Path, str]], kind: str, dancers: int = 5
 ) -> tuple[list[tuple[np.ndarray, float, np.ndarray]], float]:
-    """Every dancer of the shows of ``songs`` ('keyframed', 'aist' or 'random'): motion, and seconds."""
+    """Every dancer of the shows of ``songs`` ((song, genre) pairs) by ``kind``: 'style' (the default
+    AIST++ library, ``--style GENRE``, as the independent check dances), 'auto' (``--style auto``),
+    'keyframed' or 'random': motion, and seconds."""
     from gunbu.choreo import plan as make_plan
     from gunbu.metrics.baseline import baseline_plan
+    from gunbu.metrics.contact import planted_skating_ratio
     from gunbu.motion import Library
     from gunbu.music import analyze
     from gunbu.show import bake
@@ -115,17 +121,17 @@ def show_items(
 
     out = []
     t0 = time.perf_counter()
-    for song in songs:
-        music = analyze(song)
-        library = Library.vocabulary("aist" if kind == "aist" else "keyframed")
-        p = (
-            baseline_plan("random", music, dancers, library, Stage(), 0)
-            if kind == "random"
-            else make_plan(music, dancers, library, Stage(), 0)
-        )
+    library = Library.vocabulary("keyframed" if kind in ("keyframed", "random") else "aist")
+    for song, genre in songs:
+        if song not in _MUSIC:
+            _MUSIC[song] = analyze(song)  # each song is analysed once for all the rows
+        music = _MUSIC[song]
+        if kind == "random":
+            p = baseline_plan("random", music, dancers, library, Stage(), 0)  # type: ignore[arg-type]
+        else:
+            style = genre if kind == "style" else "auto"
+            p = make_plan(music, dancers, library, Stage(), 0, style=style)  # type: ignore[arg-type]
         baked = bake(p, library, fps=30)
-        from gunbu.metrics.contact import planted_skating_ratio
-
         for d in range(dancers):
             out.append((baked.joint_positions(d), float(baked.fps), baked.rotations[d]))
             if baked.planted is not None:
@@ -133,6 +139,21 @@ def show_items(
                     planted_skating_ratio(baked.joint_positions(d), baked.planted[d], baked.fps)
                 )
     return out, time.perf_counter() - t0
+
+
+def song_genres(songs: list[Path]) -> list[tuple[Path, str]]:
+    """One genre per song in ``GENRES`` order, as the independent check dances one song per genre."""
+    from gunbu.genres import GENRES
+
+    return [(s, GENRES[i % len(GENRES)]) for i, s in enumerate(songs)]
+
+
+def genre_of(sequence: str) -> str:
+    """The genre of an AIST++ sequence name (``gBR_…`` → break)."""
+    from gunbu.motion import aistpp
+
+    n = aistpp.parse_name(sequence)
+    return "" if n is None else n.genre_name
 
 
 def pick_songs(n: int) -> list[Path]:
@@ -147,14 +168,72 @@ def fmt(v: float, spec: str = "{:.1f}") -> str:
     return "n/a" if v is None or (isinstance(v, float) and not math.isfinite(v)) else spec.format(v)
 
 
+def section(
+    results: dict[str, dict[str, float]],
+    n_held: int,
+    held_dancers: list[int],
+    songs: list[tuple[Path, str]],
+    genres: set[str] | None,
+    n_songs: int,
+    t_start: float,
+) -> str:
+    """The '## Realism' Markdown section."""
+    from gunbu.metrics.realism import HOP_S, WINDOW_S
+
+    floor = results["floor: real dance (library sources) vs held-out"]
+    which = "every genre" if genres is None else f"the danced genres only ({', '.join(sorted(genres))})"
+    lines = [
+        "## Realism",
+        "",
+        f"FID-style distances to **held-out real dance**: {n_held} advanced AIST++ choreographies of the "
+        f"dancers the library never saw ({', '.join(f'd{d:02d}' for d in held_dancers)}; {which}), on "
+        f"Gunbu's skeleton as `gunbu retarget` puts them, in {WINDOW_S:g}-second windows every {HOP_S:g} s "
+        "(`gunbu.metrics.realism`: kinetic features = per-joint horizontal and vertical kinetic energy and mean "
+        "acceleration; pose features = joints relative to the pelvis, 5 per second, with the facing removed "
+        "and in world axes; all standardised by the held-out set). Shows: "
+        + (", ".join(f"{s.stem} ({g})" for s, g in songs) if songs else "none (no RWC songs)")
+        + ", 5 dancers, seed 0; the genre is the first row's `--style` (one song per genre, as the "
+        "independent check dances), the other rows dance the same songs.",
+        "",
+        "| motion | windows | kinetic FID | × floor | pose FID | × floor | pose FID, world axes | × floor "
+        "| diversity | × floor | foot skating | on planted frames | floor pen. (cm) | joint limits |",
+        "|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|",
+    ]
+    for label, r in results.items():
+        ref_row = label.startswith("reference")
+        cells = []
+        for key in ("kinetic_fid", "pose_fid", "pose_world_fid"):
+            cells += ["—", "—"] if ref_row else [fmt(r[key]), fmt(r[key] / floor[key], "{:.2f}")]
+        lines.append(
+            f"| {label} | {r['windows']} | {' | '.join(cells)} | {fmt(r['diversity'], '{:.2f}')} | "
+            f"{fmt(r['diversity'] / floor['diversity'], '{:.2f}')} | {r['foot_skating_ratio']:.1%} | "
+            f"{fmt(100 * r.get('planted_skating_ratio', float('nan')), '{:.1f} %')} | "
+            f"{r['floor_penetration_max_cm']:.1f} | {r['joint_limit_share']:.2%} |"
+        )
+    lines += [
+        "",
+        f"Targets of issue 19 for a show: kinetic and pose FID ≤ {TARGET_DISTANCE_RATIO} × floor, diversity ≥ "
+        f"{TARGET_DIVERSITY_RATIO} × floor. The 'reference' row is the held-out set itself (its distances to "
+        "itself are 0 by construction; its diversity is real dance's own). Why the pose distance is what it "
+        "is: docs/MOTION.md, 'Why the pose distance is above the floor'.",
+        "",
+        f"Command: `.venv/bin/python bench/bench_realism.py --songs {n_songs}` "
+        f"({time.strftime('%Y-%m-%d')}, {time.perf_counter() - t_start:.0f} s, budget "
+        f"{os.environ.get('GUNBU_BENCH_BUDGET_S', 'none')}).",
+    ]
+    return "\n".join(lines)
+
+
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    ap.add_argument("--songs", type=int, default=4)
+    ap.add_argument(
+        "--songs", type=int, default=10, help="songs, one genre each in --style order (10: every genre)"
+    )
     args = ap.parse_args(argv)
     if not (AIST / "index.json").is_file():
         print("## Realism\n\n_Skipped: needs ../shared/data/mocap/aistpp._\n")
         return 0
-    from gunbu.metrics.realism import HOP_S, WINDOW_S, Yardstick, features, realism
+    from gunbu.metrics.realism import Yardstick, features, realism
     from gunbu.motion import aistpp
     from gunbu.motion.aist_library import held_out_split
     from gunbu.motion.movestore import read_store
@@ -163,10 +242,17 @@ def main(argv: list[str] | None = None) -> int:
     rows = json.loads((AIST / "index.json").read_text(encoding="utf-8"))
     split = held_out_split(rows)
     parsed = [n for n in (aistpp.parse_name(str(r["name"])) for r in rows) if n is not None]
-    held = sorted(n.name for n in parsed if n.advanced and split.is_held_out(n))
+    songs = song_genres(pick_songs(args.songs))
+    # Fewer songs than genres: real dance of the danced genres only, on both sides of the floor.
+    genres = {g for _, g in songs} if 0 < len(songs) < 10 else None
+    held = sorted(
+        n.name
+        for n in parsed
+        if n.advanced and split.is_held_out(n) and (genres is None or n.genre_name in genres)
+    )
     store = read_store(REPO / "src" / "gunbu" / "data" / "moves" / "aist")
     sources = sorted({t.info["sequence"] for t in store.takes.values()})
-    floor_names = [s for s in sources if "_sFM_" in s]
+    floor_names = [s for s in sources if "_sFM_" in s and (genres is None or genre_of(s) in genres)]
     log(f"reference: {len(held)} held-out sequences; floor: {len(floor_names)} library sources")
     ref_items = sequence_positions(held)
     floor_items = sequence_positions(floor_names)
@@ -185,9 +271,9 @@ def main(argv: list[str] | None = None) -> int:
     add("floor: real dance (library sources) vs held-out", floor_items)
     add("reference itself (held-out, physical measures)", ref_items)
     add("library moves (whole eights, looped basic moves)", library_items())
-    songs = pick_songs(args.songs)
     for kind, label in (
-        ("aist", "Gunbu show, default (AIST++ moves, --style auto)"),
+        ("style", "Gunbu show, default library, one song per genre (--style GENRE)"),
+        ("auto", "Gunbu show, default library, --style auto"),
         ("keyframed", "Gunbu show, --library keyframed"),
         ("random", "random baseline (keyframed library)"),
     ):
@@ -197,46 +283,7 @@ def main(argv: list[str] | None = None) -> int:
         add(label, items)
         if kind in PLANTED:
             results[label]["planted_skating_ratio"] = float(np.nanmean(PLANTED[kind]))
-    floor = results["floor: real dance (library sources) vs held-out"]
-    lines = [
-        "## Realism",
-        "",
-        f"FID-style distances to **held-out real dance**: {len(held)} advanced AIST++ choreographies of the "
-        f"dancers the library never saw ({', '.join(f'd{d:02d}' for d in sorted(split.held_out_dancers))}), on "
-        f"Gunbu's skeleton as `gunbu retarget` puts them, in {WINDOW_S:g}-second windows every {HOP_S:g} s "
-        "(`gunbu.metrics.realism`: kinetic features = per-joint horizontal and vertical kinetic energy and mean "
-        "acceleration; pose features = joints relative to the pelvis, facing removed, 5 per second; both "
-        "standardised by the held-out set). Shows: "
-        + (", ".join(s.stem for s in songs) if songs else "none (no RWC songs)")
-        + ", 5 dancers, seed 0.",
-        "",
-        "| motion | windows | kinetic FID | × floor | pose FID | × floor | diversity | × floor | foot skating | on planted frames | floor pen. (cm) | joint limits |",
-        "|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|",
-    ]
-    for label, r in results.items():
-        kin_ratio = r["kinetic_fid"] / floor["kinetic_fid"]
-        pose_ratio = r["pose_fid"] / floor["pose_fid"]
-        div_ratio = r["diversity"] / floor["diversity"]
-        ref_row = label.startswith("reference")
-        lines.append(
-            f"| {label} | {r['windows']} | {'—' if ref_row else fmt(r['kinetic_fid'])} | "
-            f"{'—' if ref_row else fmt(kin_ratio, '{:.2f}')} | {'—' if ref_row else fmt(r['pose_fid'])} | "
-            f"{'—' if ref_row else fmt(pose_ratio, '{:.2f}')} | {fmt(r['diversity'], '{:.2f}')} | "
-            f"{fmt(div_ratio, '{:.2f}')} | {r['foot_skating_ratio']:.1%} | "
-            f"{fmt(100 * r.get('planted_skating_ratio', float('nan')), '{:.1f} %')} | "
-            f"{r['floor_penetration_max_cm']:.1f} | {r['joint_limit_share']:.2%} |"
-        )
-    lines += [
-        "",
-        f"Targets of issue 19 for a show: kinetic and pose FID ≤ {TARGET_DISTANCE_RATIO} × floor, diversity ≥ "
-        f"{TARGET_DIVERSITY_RATIO} × floor (the planner's work, part 6). The 'reference' row is the held-out set "
-        "itself (its distances to itself are 0 by construction; its diversity is real dance's own).",
-        "",
-        f"Command: `.venv/bin/python bench/bench_realism.py --songs {args.songs}` "
-        f"({time.strftime('%Y-%m-%d')}, {time.perf_counter() - t_start:.0f} s, budget "
-        f"{os.environ.get('GUNBU_BENCH_BUDGET_S', 'none')}).",
-    ]
-    print("\n".join(lines))
+    print(section(results, len(held), sorted(split.held_out_dancers), songs, genres, args.songs, t_start))
     return 0
 
 

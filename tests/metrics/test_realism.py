@@ -48,6 +48,16 @@ def test_pose_features_ignore_where_the_dancer_faces() -> None:
     a, b = motion(4, 1.0, 0.3, yaw=0.0), motion(4, 1.0, 0.3, yaw=1.2)
     assert np.allclose(hips_yaw(b), 1.2, atol=1e-6)
     assert np.allclose(pose_features(a), pose_features(b), atol=1e-9)
+    # In world axes the facing stays in: the same dance turned is another pose.
+    assert not np.allclose(pose_features(a, facing=True), pose_features(b, facing=True), atol=1e-2)
+    assert np.allclose(pose_features(a, facing=True), (a - a[:, :1]).reshape(len(a), -1))
+
+
+def test_turning_the_dancers_moves_only_the_world_axes_pose_distance() -> None:
+    ref = features([(motion(60, 1.0, 0.3, seed=s), FPS) for s in range(4)])
+    turned = features([(motion(60, 1.0, 0.3, yaw=1.2, seed=s), FPS) for s in range(4)])
+    r = realism(Yardstick.of(ref), turned)
+    assert abs(r["pose_fid"]) < 1e-3 and r["pose_world_fid"] > 1.0
 
 
 def test_the_same_motion_is_at_distance_zero_and_livelier_motion_is_not() -> None:

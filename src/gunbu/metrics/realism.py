@@ -10,6 +10,8 @@ the features. Gunbu measures the same ideas on its own skeleton, in fixed-length
   magnitude (how hard the joint is driven), 3 numbers × 22 joints;
 - **pose features** (:func:`pose_features`): joint positions relative to the pelvis, turned so the
   hips face +z (the facing is not a pose), sampled ``POSE_HZ`` times a second inside the windows;
+  beside them the same positions in **world axes** (``pose_world``: the facing stays in, as a check
+  that reads a BVH's joints relative to the pelvis without turning them would see it);
 - each feature is standardised by the **reference set's** mean and standard deviation (a fixed
   yardstick, so numbers are comparable between candidates), and the distance is the Fréchet
   distance between Gaussians fitted to the reference and the candidate features
@@ -65,10 +67,13 @@ def hips_yaw(positions_m: np.ndarray, skeleton: Skeleton = SKELETON) -> np.ndarr
     return np.asarray(np.arctan2(fwd_x, fwd_z))
 
 
-def pose_features(positions_m: np.ndarray, skeleton: Skeleton = SKELETON) -> np.ndarray:
-    """(T, 3J): joint positions relative to the pelvis, turned so the hips face +z."""
-    yaw = hips_yaw(positions_m, skeleton)
+def pose_features(positions_m: np.ndarray, skeleton: Skeleton = SKELETON, facing: bool = False) -> np.ndarray:
+    """(T, 3J): joint positions relative to the pelvis, turned so the hips face +z (``facing``: left in
+    world axes, the dancer's facing kept)."""
     rel = positions_m - positions_m[:, :1]
+    if facing:
+        return np.asarray(rel.reshape(len(positions_m), -1))
+    yaw = hips_yaw(positions_m, skeleton)
     c, s = np.cos(-yaw)[:, None], np.sin(-yaw)[:, None]
     x, z = rel[..., 0], rel[..., 2]
     out = np.stack([c * x + s * z, rel[..., 1], -s * x + c * z], axis=-1)
@@ -77,10 +82,12 @@ def pose_features(positions_m: np.ndarray, skeleton: Skeleton = SKELETON) -> np.
 
 @dataclass(frozen=True)
 class Features:
-    """The windows' kinetic features (W, 3J) and the sampled pose features (P, 3J) of a set of motion."""
+    """The windows' kinetic features (W, 3J) and the sampled pose features (P, 3J) of a set of motion,
+    facing removed (``pose``) and in world axes (``pose_world``)."""
 
     kinetic: np.ndarray
     pose: np.ndarray
+    pose_world: np.ndarray
 
     @property
     def n_windows(self) -> int:
@@ -94,20 +101,22 @@ def features(
     hop_s: float = HOP_S,
 ) -> Features:
     """The features of every window of every sequence ``(positions (T, J, 3), fps)``."""
-    kin, pose = [], []
+    kin, pose, world = [], [], []
     n_dims = 3 * skeleton.n_joints
     for positions, fps in sequences:
         pos = np.asarray(positions, dtype=float)
         w = int(round(window_s * fps))
         step = max(1, int(round(fps / POSE_HZ)))
-        poses = pose_features(pos, skeleton)
+        poses, worlds = pose_features(pos, skeleton), pose_features(pos, skeleton, facing=True)
         for start in window_starts(len(pos), fps, window_s, hop_s):
             kin.append(kinetic_features(pos[start : start + w], fps))
             pose.append(poses[start : start + w : step])
-    return Features(
-        kinetic=np.array(kin).reshape(-1, n_dims),
-        pose=np.concatenate(pose).reshape(-1, n_dims) if pose else np.zeros((0, n_dims)),
-    )
+            world.append(worlds[start : start + w : step])
+
+    def rows(parts: list[np.ndarray], width: int) -> np.ndarray:
+        return np.concatenate(parts).reshape(-1, width) if parts else np.zeros((0, width))
+
+    return Features(kinetic=rows(kin, n_dims), pose=rows(pose, n_dims), pose_world=rows(world, n_dims))
 
 
 @dataclass(frozen=True)
@@ -118,24 +127,31 @@ class Yardstick:
     kinetic_std: np.ndarray
     pose_mean: np.ndarray
     pose_std: np.ndarray
+    world_mean: np.ndarray
+    world_std: np.ndarray
     reference: Features
     # Features that never vary in the reference (the pelvis relative to itself) carry no information.
     kinetic_used: np.ndarray
     pose_used: np.ndarray
+    world_used: np.ndarray
 
     @classmethod
     def of(cls, reference: Features) -> Yardstick:
         if reference.n_windows < 2:
             raise ValueError("the reference set needs at least two windows")
         k_std, p_std = reference.kinetic.std(axis=0), reference.pose.std(axis=0)
+        w_std = reference.pose_world.std(axis=0)
         return cls(
             kinetic_mean=reference.kinetic.mean(axis=0),
             kinetic_std=np.maximum(k_std, 1e-9),
             pose_mean=reference.pose.mean(axis=0),
             pose_std=np.maximum(p_std, 1e-9),
+            world_mean=reference.pose_world.mean(axis=0),
+            world_std=np.maximum(w_std, 1e-9),
             reference=reference,
             kinetic_used=k_std > 1e-9,
             pose_used=p_std > 1e-9,
+            world_used=w_std > 1e-9,
         )
 
     def kinetic(self, f: Features) -> np.ndarray:
@@ -143,6 +159,9 @@ class Yardstick:
 
     def pose(self, f: Features) -> np.ndarray:
         return np.asarray(((f.pose - self.pose_mean) / self.pose_std)[:, self.pose_used])
+
+    def pose_world(self, f: Features) -> np.ndarray:
+        return np.asarray(((f.pose_world - self.world_mean) / self.world_std)[:, self.world_used])
 
 
 def frechet_distance(a: np.ndarray, b: np.ndarray) -> float:
@@ -181,6 +200,7 @@ def realism(yardstick: Yardstick, candidate: Features) -> dict[str, float]:
         return {
             "kinetic_fid": float("nan"),
             "pose_fid": float("nan"),
+            "pose_world_fid": float("nan"),
             "diversity": float("nan"),
             "windows": 0,
         }
@@ -189,6 +209,7 @@ def realism(yardstick: Yardstick, candidate: Features) -> dict[str, float]:
     return {
         "kinetic_fid": frechet_distance(k_ref, k_can),
         "pose_fid": frechet_distance(yardstick.pose(ref), yardstick.pose(candidate)),
+        "pose_world_fid": frechet_distance(yardstick.pose_world(ref), yardstick.pose_world(candidate)),
         "diversity": diversity(k_can),
         "windows": candidate.n_windows,
     }
