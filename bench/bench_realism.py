@@ -76,8 +76,8 @@ def physical(items: list[tuple[np.ndarray, float, np.ndarray]]) -> dict[str, flo
     }
 
 
-def library_items() -> list[tuple[np.ndarray, float, np.ndarray]]:
-    """The library's whole eights, and its basic moves looped to a window, as motion."""
+def library_items(genres: set[str] | None = None) -> list[tuple[np.ndarray, float, np.ndarray]]:
+    """The library's whole eights, and its basic moves looped to a window, as motion (of ``genres``)."""
     from gunbu.metrics.realism import WINDOW_S
     from gunbu.motion.library import Library, aist_store_dir
     from gunbu.motion.movestore import read_store
@@ -89,7 +89,7 @@ def library_items() -> list[tuple[np.ndarray, float, np.ndarray]]:
     out = []
     for m in store.moves:
         kind = store.info(m.name).get("kind")
-        if kind not in ("phrase", "basic"):
+        if kind not in ("phrase", "basic") or (genres is not None and m.tags.genre not in genres):
             continue
         clip = lib.get(m.name)
         if kind == "basic":
@@ -270,7 +270,7 @@ def main(argv: list[str] | None = None) -> int:
 
     add("floor: real dance (library sources) vs held-out", floor_items)
     add("reference itself (held-out, physical measures)", ref_items)
-    add("library moves (whole eights, looped basic moves)", library_items())
+    add("library moves (whole eights, looped basic moves)", library_items(genres))
     for kind, label in (
         ("style", "Gunbu show, default library, one song per genre (--style GENRE)"),
         ("auto", "Gunbu show, default library, --style auto"),

@@ -32,6 +32,12 @@ W_STYLE = 0.15  # a change of style family
 W_REPEAT = 0.25  # the same move twice in a row (allowed: dancers repeat, but variety reads better)
 W_ENERGY_FIT = 0.4  # per count, per unit of distance from the wanted energy
 JITTER_PER_COUNT = 0.05
+# Per count of the mirror image of a captured move (``<move>_mirror`` of a move with a genre): the
+# reflection of a real dance is not what a dancer danced (real dance has a handed side: the held-out
+# AIST++ set's pose distance to the library sources grows 37 % when the sources are mirrored), so the
+# network takes a mirror only where its joins are better by more than this; devices that ask for the
+# mirror (mirrored halves, left/right placement) still get it.
+W_MIRROR = 0.05
 SUCCESSORS = 16  # the network keeps each move's cheapest successors (a sparse motion graph)
 FILL_CATEGORIES = ("step", "arm", "full_body", "idle", "turn", "jump", "travel")
 
@@ -80,6 +86,9 @@ class MoveGraph:
         self.category = np.array([t.category for t in tags])
         self.focus = np.array([t.focus for t in tags])
         self.travels = np.array([t.travels for t in tags])
+        self.mirror = np.array(
+            [n.endswith("_mirror") and t.genre is not None for n, t in zip(self.names, tags, strict=True)]
+        )
         styles = np.array([t.style for t in tags])
         self.weights = (
             W_POSE * pose
@@ -105,7 +114,7 @@ class MoveGraph:
         g.library, g.skeleton = library, self.skeleton
         g.names = [self.names[i] for i in keep]
         g.index = {n: i for i, n in enumerate(g.names)}
-        for attr in ("energy", "counts", "category", "focus", "travels"):
+        for attr in ("energy", "counts", "category", "focus", "travels", "mirror"):
             setattr(g, attr, getattr(self, attr)[keep])
         g.weights = self.weights[np.ix_(keep, keep)]
         g._networks, g._reduced = {}, {}
@@ -201,7 +210,9 @@ class MoveGraph:
     ) -> list[int] | None:
         m = len(cand)
         lengths = self.counts[cand]
-        node_cost = (W_ENERGY_FIT * np.abs(self.energy[cand] - energy) + jitter[cand]) * lengths
+        node_cost = (
+            W_ENERGY_FIT * np.abs(self.energy[cand] - energy) + W_MIRROR * self.mirror[cand] + jitter[cand]
+        ) * lengths
         src, dst, w_edge = edges
         lattice = CountLattice(m, n)
         first = lengths <= n
