@@ -137,3 +137,18 @@ def test_filled_sequences_join_more_smoothly_than_random_ones():
             rand.append(str(rng.choice([n for n in fill_ok if LIB.get(n).counts <= left])))
         random_.append(join_cost([*rand, "grapevine"]))
     assert np.mean(filled) < 0.6 * np.mean(random_)
+
+
+def test_the_fill_prefers_a_captured_move_as_danced_to_its_mirror(monkeypatch):
+    aist = Library.load("aist", mirrors=True)
+    part = aist.subset(n for n in aist.names() if aist.tags_of(n).genre == "lock")
+    assert any(n.endswith("_mirror") for n in part.names())
+
+    def mirrored_share() -> float:
+        g = MoveGraph(part)
+        moves = [m for s in range(6) for m in g.fill(32, None, None, 0.5, np.random.default_rng(s))]
+        return sum(m.endswith("_mirror") for m in moves) / len(moves)
+
+    with_cost = mirrored_share()
+    monkeypatch.setattr(graph_module, "W_MIRROR", 0.0)
+    assert with_cost < mirrored_share()
