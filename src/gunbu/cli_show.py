@@ -10,6 +10,9 @@ from typing import Any
 
 from gunbu import cli_args
 from gunbu.cli_render import add_character_options, render_options
+from gunbu.export.characters import parse_characters
+from gunbu.genres import GENRES
+from gunbu.options import ShowOptions, parse_exports, parse_library
 from gunbu.progress import Progress
 
 
@@ -86,8 +89,7 @@ def _add_show_options(p: argparse.ArgumentParser) -> None:
         "--style",
         default="auto",
         metavar="GENRE[,GENRE]",
-        help="genres of the aist moves: auto (default, from tempo and energy) or any of break, pop, "
-        "lock, hiphop, la-hiphop, house, waack, krump, street-jazz, ballet-jazz",
+        help=f"genres of the aist moves: auto (default, from tempo and energy) or any of {', '.join(GENRES)}",
     )
     p.add_argument("--audio", type=Path, metavar="FILE", help="use this recording as the show's music")
     p.add_argument(
@@ -126,13 +128,11 @@ def _add_show_options(p: argparse.ArgumentParser) -> None:
 
 def generate_command(args: argparse.Namespace, progress: Progress) -> None:
     """``gunbu generate SONG …`` and ``gunbu demo …``."""
-    from gunbu.export.characters import parse_characters
-    from gunbu.options import parse_exports, parse_library
-    from gunbu.pipeline import ShowOptions, generate, generate_demo
+    from gunbu.pipeline import generate, generate_demo
 
     characters = parse_characters(args.character, args.characters)
-    render = render_options(args, characters) if args.video else None
     library, library_dir = parse_library(args.library)
+    render = render_options(args, characters) if args.video else None
     opts = ShowOptions(
         dancers=args.dancers,
         seed=args.seed,
