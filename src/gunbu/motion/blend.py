@@ -13,6 +13,7 @@ import numpy as np
 from scipy.spatial.transform import Rotation, Slerp
 
 from gunbu.errors import InputError
+from gunbu.motion import quat
 from gunbu.motion.clip import Clip
 from gunbu.motion.ik import LEGS, limit_hips_height, solve_legs
 from gunbu.motion.skeleton import SKELETON, Skeleton
@@ -107,9 +108,9 @@ def _hermite(u: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
 
 def angular_velocity(q_now: np.ndarray, q_before: np.ndarray, dt: float) -> np.ndarray:
     """Per-joint angular velocity (..., 3) per unit of ``dt`` from two poses ``dt`` apart (left-multiplied)."""
-    shape = q_now.shape[:-1]
-    rel = Rotation.from_quat(q_now.reshape(-1, 4)) * Rotation.from_quat(q_before.reshape(-1, 4)).inv()
-    value: np.ndarray = rel.as_rotvec().reshape(*shape, 3) / dt
+    value: np.ndarray = (
+        quat.to_rotvec(quat.mul(quat.normalize(q_now), quat.inv(quat.normalize(q_before)))) / dt
+    )
     return value
 
 
@@ -135,12 +136,7 @@ def inertialize(
     """
     q_prev, w_prev, r_prev, v_prev = prev
     q_next, w_next, r_next, v_next = nxt
-    k, j = q_prev.shape[:2]
-    offset = (
-        (Rotation.from_quat(q_prev.reshape(-1, 4)) * Rotation.from_quat(q_next.reshape(-1, 4)).inv())
-        .as_rotvec()
-        .reshape(k, j, 3)
-    )
+    offset = quat.to_rotvec(quat.mul(quat.normalize(q_prev), quat.inv(quat.normalize(q_next))))
     carry = (w_prev - w_next) * window[:, None, None]
     norm = np.linalg.norm(carry, axis=2, keepdims=True)
     carry *= np.minimum(1.0, MAX_CARRY_RAD / np.maximum(norm, 1e-12))
@@ -149,7 +145,6 @@ def inertialize(
     root_carry *= np.minimum(1.0, MAX_CARRY_M / np.maximum(rn, 1e-12))
     h0, h1 = _hermite(u)
     rv = offset[join] * h0[:, None, None] + carry[join] * h1[:, None, None]
-    m = rot.shape[0]
-    out_rot = (Rotation.from_rotvec(rv.reshape(-1, 3)) * Rotation.from_quat(rot.reshape(-1, 4))).as_quat()
+    out_rot = quat.mul(quat.from_rotvec(rv), quat.normalize(rot))
     out_root = root + (r_prev - r_next)[join] * h0[:, None] + root_carry[join] * h1[:, None]
-    return out_rot.reshape(m, j, 4), out_root
+    return out_rot, out_root

@@ -17,7 +17,6 @@ the library was built from foot height and speed), and for an authored move the 
 from __future__ import annotations
 
 import numpy as np
-from scipy.spatial.transform import Rotation
 
 from gunbu.motion.ik import LEGS, limit_hips_height, soles_of, solve_legs
 from gunbu.motion.skeleton import Skeleton
@@ -58,12 +57,15 @@ def _ease(n: int) -> np.ndarray:
 def segments(free: np.ndarray, radius: float) -> list[int]:
     """Where a planted stretch's foot (free path (T, 2)) must be put down anew: the first frame, and
     every frame whose foot has moved more than ``radius`` from where it was last put down."""
-    starts, anchor = [0], free[0]
-    for t in range(1, len(free)):
-        if float(np.hypot(*(free[t] - anchor))) > radius:
-            starts.append(t)
-            anchor = free[t]
-    return starts
+    starts = [0]
+    while True:
+        # The first later frame out of reach of the last place, found over the whole rest at once.
+        a = starts[-1]
+        d = free[a + 1 :] - free[a]
+        out = np.flatnonzero(np.hypot(d[:, 0], d[:, 1]) > radius)
+        if out.size == 0:
+            return starts
+        starts.append(a + 1 + int(out[0]))
 
 
 def _targets(ankle: np.ndarray, planted: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -121,13 +123,13 @@ def lock_feet(
     planted = np.array(planted, dtype=bool)
     targets = np.empty((len(root), 2, 3))
     weights = np.zeros((len(root), 2))
-    feet: list[Rotation] = []
+    feet: list[np.ndarray] = []
     poles = np.empty((len(root), 2, 3))
     for side, (upper, lower, foot, _toes) in enumerate(LEGS):
         j = skeleton.index(foot)
         targets[:, side], weights[:, side], step = _targets(pos[:, j], planted[:, side])
         planted[:, side] &= ~step
-        feet.append(Rotation.from_matrix(glob[:, j]))
+        feet.append(glob[:, j])
         # The knee bends as captured; a straight leg bends toward its toes (knee over toes).
         forward = glob[:, j, :, 2].copy()
         forward[:, 1] = 0.0
@@ -137,7 +139,7 @@ def lock_feet(
         return root, rot, planted
     f = np.flatnonzero(touched)
     new_root = root.copy()
-    new_root[f] = limit_hips_height(skeleton, root[f], Rotation.from_quat(rot[f, 0]), targets[f])
+    new_root[f] = limit_hips_height(skeleton, root[f], rot[f, 0], targets[f])
     new_rot = rot.copy()
     for side in (0, 1):  # each leg where its own foot is held (the other leg stays as danced)
         g = np.flatnonzero(weights[:, side] > 0)

@@ -11,7 +11,11 @@ from __future__ import annotations
 import numpy as np
 from scipy.spatial.transform import Rotation
 
+from gunbu.motion import quat
 from gunbu.motion.skeleton import SOLE_HEIGHT_M, Skeleton
+
+# An orientation per frame: a scipy Rotation, quaternions (T, 4) or matrices (T, 3, 3).
+Orientations = Rotation | np.ndarray
 
 LEGS = (
     ("leftUpperLeg", "leftLowerLeg", "leftFoot", "leftToes"),
@@ -29,12 +33,26 @@ def _unit(v: np.ndarray) -> np.ndarray:
     return value
 
 
-def _frame(bone_dir: np.ndarray, lateral: np.ndarray) -> Rotation:
-    """Rotation whose local −y is ``bone_dir`` and whose local +x is ``lateral`` (the knee's hinge axis)."""
+def _frame(bone_dir: np.ndarray, lateral: np.ndarray) -> np.ndarray:
+    """Rotation matrices whose local −y is ``bone_dir`` and whose local +x is ``lateral`` (the knee's
+    hinge axis)."""
     y = -_unit(bone_dir)
     x = _unit(lateral - np.sum(lateral * y, axis=-1, keepdims=True) * y)
     z = np.cross(x, y)
-    return Rotation.from_matrix(np.stack([x, y, z], axis=-1))
+    return np.stack([x, y, z], axis=-1)
+
+
+def as_matrices(r: Orientations) -> np.ndarray:
+    """(T, 3, 3) rotation matrices of ``r``."""
+    if isinstance(r, Rotation):
+        return np.asarray(r.as_matrix()).reshape(-1, 3, 3)
+    r = np.asarray(r, dtype=float)
+    return r if r.shape[-2:] == (3, 3) else quat.to_matrix(r)
+
+
+def _relative(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """Quaternions of ``a⁻¹ b`` for rotation matrices (T, 3, 3)."""
+    return quat.from_matrix(np.einsum("tki,tkj->tij", a, b))
 
 
 def leg_lengths(skeleton: Skeleton) -> tuple[float, float]:
@@ -50,7 +68,7 @@ def soft_min(a: np.ndarray, b: np.ndarray, k: float = SOFT_LIMIT_M) -> np.ndarra
 
 
 def limit_hips_height(
-    skeleton: Skeleton, root_pos: np.ndarray, hips_rot: Rotation, ankle_targets: np.ndarray
+    skeleton: Skeleton, root_pos: np.ndarray, hips_rot: Orientations, ankle_targets: np.ndarray
 ) -> np.ndarray:
     """Root positions with the hips lowered where a leg could not reach its ankle target.
 
@@ -60,8 +78,9 @@ def limit_hips_height(
     thigh, shin = leg_lengths(skeleton)
     reach = REACH_FRACTION * (thigh + shin)
     y = root_pos[:, 1].copy()
+    hips = as_matrices(hips_rot)
     for side, (upper, *_rest) in enumerate(LEGS):
-        off = hips_rot.apply(np.tile(skeleton.offsets_m[skeleton.index(upper)], (len(root_pos), 1)))
+        off = hips @ skeleton.offsets_m[skeleton.index(upper)]
         hip = root_pos + off
         horiz = np.linalg.norm((ankle_targets[:, side] - hip)[:, [0, 2]], axis=1)
         vert = np.sqrt(np.maximum(reach**2 - horiz**2, 0.0))
@@ -76,27 +95,28 @@ def solve_legs(
     root_pos: np.ndarray,
     rotations: np.ndarray,
     ankle_targets: np.ndarray,
-    foot_global: list[Rotation],
+    foot_global: list[Orientations],
     knee_poles: np.ndarray | None = None,
     sides: tuple[int, ...] = (0, 1),
 ) -> np.ndarray:
     """Rotations with both legs solved so the ankles reach ``ankle_targets`` (T, 2, 3).
 
-    ``foot_global`` gives each foot's orientation in stage space (left, right); the knee bends
+    ``foot_global`` gives each foot's orientation in stage space (left, right; Rotations,
+    quaternions (T, 4) or matrices (T, 3, 3)); the knee bends
     toward that foot's forward (+z) direction, or toward ``knee_poles`` (T, 2, 3) when given (a
     direction from the hip, e.g. the captured knee's, so motion capture keeps its knees' turn-in
     and turn-out). Only the legs of ``sides`` (0 left, 1 right) are solved. Returns a new (T, J, 4)
     array.
     """
     rot = np.array(rotations, dtype=float, copy=True)
-    n_frames = len(root_pos)
     thigh_len, shin_len = leg_lengths(skeleton)
-    hips_rot = Rotation.from_quat(rot[:, 0])
+    hips = quat.to_matrix(rot[:, 0])
     for side, (upper, lower, foot, _toes) in enumerate(LEGS):
         if side not in sides:
             continue
         iu, il, iff = skeleton.index(upper), skeleton.index(lower), skeleton.index(foot)
-        hip = root_pos + hips_rot.apply(np.tile(skeleton.offsets_m[iu], (n_frames, 1)))
+        foot_m = as_matrices(foot_global[side])
+        hip = root_pos + hips @ skeleton.offsets_m[iu]
         to_target = ankle_targets[:, side] - hip
         dist = np.linalg.norm(to_target, axis=1)
         reach = np.clip(dist, abs(thigh_len - shin_len) + 1e-4, (thigh_len + shin_len) * 0.99999)
@@ -106,7 +126,7 @@ def solve_legs(
         if knee_poles is not None:
             pole = np.array(knee_poles[:, side], dtype=float)
         else:
-            pole = foot_global[side].apply(np.tile([0.0, 0.0, 1.0], (n_frames, 1)))
+            pole = foot_m[:, :, 2].copy()
             pole[:, 1] = 0.0
             flat = np.linalg.norm(pole, axis=1) < 1e-3
             pole[flat] = [0.0, 0.0, 1.0]
@@ -125,9 +145,9 @@ def solve_legs(
         hinge = np.cross(v, u)
         thigh_g = _frame(knee - hip, hinge)
         shin_g = _frame(ankle - knee, hinge)
-        rot[:, iu] = (hips_rot.inv() * thigh_g).as_quat()
-        rot[:, il] = (thigh_g.inv() * shin_g).as_quat()
-        rot[:, iff] = (shin_g.inv() * foot_global[side]).as_quat()
+        rot[:, iu] = _relative(hips, thigh_g)
+        rot[:, il] = _relative(thigh_g, shin_g)
+        rot[:, iff] = _relative(shin_g, foot_m)
     return rot
 
 

@@ -17,6 +17,7 @@ import numpy as np
 from scipy.spatial.transform import Rotation
 
 from gunbu.errors import InputError
+from gunbu.motion import quat
 
 # (name, parent, rest offset from the parent in metres). Hips first; every parent before its child.
 _BONES: tuple[tuple[str, str | None, tuple[float, float, float]], ...] = (
@@ -94,27 +95,35 @@ def forward_kinematics(
     n_frames, n_joints = rot.shape[0], rot.shape[1]
     if quaternion_products:
         return _fk_quaternions(parents, root, rot, trans)
-    # Joint-major layout keeps each joint's (T, 3, 3) block contiguous for the batched matmuls.
-    quats = np.ascontiguousarray(rot.transpose(1, 0, 2)).reshape(-1, 4)
-    local = Rotation.from_quat(quats).as_matrix().reshape(n_joints, n_frames, 3, 3)
-    glob = np.empty_like(local)
-    pos = np.empty((n_joints, n_frames, 3))
+    # Component-major layout: every matrix entry and coordinate is a contiguous (T,) row, so each
+    # product is a few whole-array multiply-adds (a batched (T, 3, 3) matmul is five times slower).
+    local = quat.matrix_entries(rot.transpose(1, 0, 2))  # (3, 3, J, T)
+    glob = np.empty((n_joints, 3, 3, n_frames))
+    pos = np.empty((n_joints, 3, n_frames))
     for j in range(n_joints):  # parents come before their children
         p = int(parents[j])
         if p < 0:
-            glob[j] = local[j]
-            pos[j] = root
+            glob[j] = local[:, :, j]
+            pos[j] = root.T
             continue
-        np.matmul(glob[p], local[j], out=glob[j])
+        gp, lj = glob[p], local[:, :, j]
+        for i in range(3):
+            for k in range(3):
+                np.multiply(gp[i, 0], lj[0, k], out=glob[j, i, k])
+                glob[j, i, k] += gp[i, 1] * lj[1, k]
+                glob[j, i, k] += gp[i, 2] * lj[2, k]
         np.copyto(pos[j], pos[p])
         if trans.ndim == 3:
-            pos[j] += np.einsum("tik,tk->ti", glob[p], trans[:, j])
+            pos[j] += np.einsum("ikt,tk->it", gp, trans[:, j])
             continue
         # glob[p] @ offset over the offset's non-zero components only (bones run along one axis).
         off = trans[j]
         for k in np.nonzero(off)[0]:
-            pos[j] += glob[p][:, :, k] * off[k]
-    return pos.transpose(1, 0, 2), glob.transpose(1, 0, 2, 3)
+            pos[j] += gp[:, k] * off[k]
+    return (
+        np.ascontiguousarray(pos.transpose(2, 0, 1)),
+        np.ascontiguousarray(glob.transpose(3, 0, 1, 2)),
+    )
 
 
 def _fk_quaternions(
