@@ -48,10 +48,18 @@ def runs(mask: np.ndarray, min_frames: int = MIN_FRAMES) -> list[tuple[int, int]
     return [(int(a), int(b)) for a, b in zip(edges[::2], edges[1::2], strict=True) if b - a >= min_frames]
 
 
+_EASES: dict[int, np.ndarray] = {}  # every release and step is one of a few lengths
+
+
 def _ease(n: int) -> np.ndarray:
+    if n in _EASES:
+        return _EASES[n]
     u = np.arange(1, n + 1) / (n + 1)
     out: np.ndarray = u * u * (3.0 - 2.0 * u)
     return out
+
+
+_EASES.update({n: _ease(n) for n in range(1, RELEASE_FRAMES + 1)})
 
 
 def segments(free: np.ndarray, radius: float) -> list[int]:
@@ -74,8 +82,9 @@ def _targets(ankle: np.ndarray, planted: np.ndarray) -> tuple[np.ndarray, np.nda
     target = ankle.copy()
     weight = np.zeros(len(ankle))
     stepping = np.zeros(len(ankle), dtype=bool)
+    floor = np.ascontiguousarray(ankle[:, [0, 2]])
     for a, b in runs(planted):
-        free = ankle[a:b][:, [0, 2]]
+        free = floor[a:b]
         cuts = [*segments(free, MAX_SLIDE_M), b - a]
         for i, (s0, s1) in enumerate(zip(cuts[:-1], cuts[1:], strict=True)):
             anchor = free[s0]
@@ -99,7 +108,7 @@ def _targets(ankle: np.ndarray, planted: np.ndarray) -> tuple[np.ndarray, np.nda
         r = min(RELEASE_FRAMES, len(ankle) - b)
         if r > 0:
             u = _ease(r)[:, None]
-            target[b : b + r, [0, 2]] = (1.0 - u) * last[None, :] + u * ankle[b : b + r][:, [0, 2]]
+            target[b : b + r, [0, 2]] = (1.0 - u) * last[None, :] + u * floor[b : b + r]
             weight[b : b + r] = np.maximum(weight[b : b + r], 1.0 - u[:, 0])
     return target, weight, stepping
 
