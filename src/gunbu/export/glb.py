@@ -29,6 +29,7 @@ from gunbu.choreo.model import Plan
 from gunbu.errors import InputError
 from gunbu.export.badges import badge_png
 from gunbu.export.glb_cameras import add_cameras
+from gunbu.export.glb_container import save_glb
 from gunbu.export.keyframes import continuous_quaternions, quantize_quaternions, reduce_keyframes
 from gunbu.export.mannequin import build_mannequin
 from gunbu.export.palette import dancer_label, hex_to_linear, mannequin_data
@@ -382,6 +383,11 @@ def _add_spot(gltf: g.GLTF2, track: LightTrack, light_index: int) -> int:
 
 def build_gltf(baked: BakedShow, plan: Plan, lights: list[LightTrack]) -> tuple[g.GLTF2, bytes]:
     """The glTF document and its binary chunk (see the module docstring for the layout)."""
+    gltf, buf = _build_gltf(baked, plan, lights)
+    return gltf, buf.blob()
+
+
+def _build_gltf(baked: BakedShow, plan: Plan, lights: list[LightTrack]) -> tuple[g.GLTF2, _Buffer]:
     n_dancers = int(baked.root_pos.shape[0])
     if n_dancers != int(plan.n_dancers):
         raise InputError(f"the baked show has {n_dancers} dancers but the plan has {plan.n_dancers}")
@@ -428,18 +434,16 @@ def build_gltf(baked: BakedShow, plan: Plan, lights: list[LightTrack]) -> tuple[
     scene_nodes.extend(add_cameras(gltf, buf, anim, baked, plan))
     gltf.animations.append(anim)
     gltf.scenes.append(g.Scene(name="show", nodes=scene_nodes))
-    blob = buf.blob()
-    gltf.buffers.append(g.Buffer(byteLength=len(blob)))
-    return gltf, blob
+    gltf.buffers.append(g.Buffer(byteLength=buf.length + (-buf.length) % 4))
+    return gltf, buf
 
 
 def write_glb(baked: BakedShow, plan: Plan, lights: list[LightTrack], path: str | Path) -> Path:
     """Write scene.glb (docs/SHOW_FORMAT.md) for a baked show, its plan and its light tracks."""
     path = Path(path)
-    gltf, blob = build_gltf(baked, plan, lights)
-    gltf.set_binary_blob(blob)
+    gltf, buf = _build_gltf(baked, plan, lights)
     try:
-        gltf.save_binary(str(path))
+        save_glb(path, gltf, buf.chunks, buf.length + (-buf.length) % 4)
     except OSError as e:
         raise InputError(f"{path}: cannot write the GLB ({e.strerror})") from None
     return path
