@@ -8,6 +8,8 @@ knees never bend backwards.
 
 from __future__ import annotations
 
+from typing import TypeAlias
+
 import numpy as np
 from scipy.spatial.transform import Rotation
 
@@ -15,7 +17,7 @@ from gunbu.motion import quat
 from gunbu.motion.skeleton import SOLE_HEIGHT_M, Skeleton
 
 # An orientation per frame: a scipy Rotation, quaternions (T, 4) or matrices (T, 3, 3).
-Orientations = Rotation | np.ndarray
+Orientations: TypeAlias = Rotation | np.ndarray
 
 LEGS = (
     ("leftUpperLeg", "leftLowerLeg", "leftFoot", "leftToes"),

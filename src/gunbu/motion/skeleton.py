@@ -118,8 +118,8 @@ def forward_kinematics(
             continue
         # glob[p] @ offset over the offset's non-zero components only (bones run along one axis).
         off = trans[j]
-        for k in np.nonzero(off)[0]:
-            pos[j] += gp[:, k] * off[k]
+        for c in np.nonzero(off)[0]:
+            pos[j] += gp[:, c] * off[c]
     return (
         np.ascontiguousarray(pos.transpose(2, 0, 1)),
         np.ascontiguousarray(glob.transpose(3, 0, 1, 2)),

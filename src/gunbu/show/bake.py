@@ -156,9 +156,9 @@ def plan_positions(plan: Plan, counts: np.ndarray) -> np.ndarray:
             done[sel] = True
     spans = plan.formations
     for f in spans:
-        sel = ~done & (f.start_count <= counts) & (counts < f.end_count)
-        out[sel] = f.positions
-        done |= sel
+        held = ~done & (f.start_count <= counts) & (counts < f.end_count)
+        out[held] = f.positions
+        done |= held
     if not spans:
         out[~done] = 0.0
     else:  # past the last count (or before the first): the nearest formation
