@@ -165,6 +165,9 @@ def _build(
     progress.step("wrote formations.pdf, the lighting cue list and the QLC+ workspace")
 
     doc = build_document(plan, baked, lights, files, audio_offset_s=opts.audio_offset_s)
+    # The baked show's arrays (0.8 GB for 64 dancers over 20 minutes) are not needed past here:
+    # freed before the viewer holds the scene and its base64 text (issue 17).
+    del baked
     for dancer, name in zip(doc["dancers"], opts.names, strict=False):
         dancer["name"] = name  # --names: the viewer's tags show them beside the numbers
     write_show_json(doc, folder / "show.json")
