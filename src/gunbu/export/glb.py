@@ -29,7 +29,7 @@ from gunbu.choreo.model import Plan
 from gunbu.errors import InputError
 from gunbu.export.badges import badge_png
 from gunbu.export.glb_cameras import add_cameras
-from gunbu.export.glb_container import save_glb
+from gunbu.export.glb_container import save_glb, save_glb_pieces  # noqa: F401 - save_glb for vrma
 from gunbu.export.keyframes import continuous_quaternions, quantize_quaternions, reduce_keyframes
 from gunbu.export.mannequin import build_mannequin
 from gunbu.export.palette import dancer_label, hex_to_linear, mannequin_data
@@ -440,10 +440,5 @@ def _build_gltf(baked: BakedShow, plan: Plan, lights: list[LightTrack]) -> tuple
 
 def write_glb(baked: BakedShow, plan: Plan, lights: list[LightTrack], path: str | Path) -> Path:
     """Write scene.glb (docs/SHOW_FORMAT.md) for a baked show, its plan and its light tracks."""
-    path = Path(path)
     gltf, buf = _build_gltf(baked, plan, lights)
-    try:
-        save_glb(path, gltf, buf.chunks, buf.length + (-buf.length) % 4)
-    except OSError as e:
-        raise InputError(f"{path}: cannot write the GLB ({e.strerror})") from None
-    return path
+    return save_glb_pieces(gltf, buf.chunks, buf.length + (-buf.length) % 4, path, "the GLB")
