@@ -29,6 +29,7 @@ from gunbu.choreo.model import Plan
 from gunbu.errors import InputError
 from gunbu.export.badges import badge_png
 from gunbu.export.glb_cameras import add_cameras
+from gunbu.export.glb_container import save_glb, save_glb_pieces  # noqa: F401 - save_glb for vrma
 from gunbu.export.keyframes import continuous_quaternions, quantize_quaternions, reduce_keyframes
 from gunbu.export.mannequin import build_mannequin
 from gunbu.export.palette import dancer_label, hex_to_linear, mannequin_data
@@ -382,6 +383,11 @@ def _add_spot(gltf: g.GLTF2, track: LightTrack, light_index: int) -> int:
 
 def build_gltf(baked: BakedShow, plan: Plan, lights: list[LightTrack]) -> tuple[g.GLTF2, bytes]:
     """The glTF document and its binary chunk (see the module docstring for the layout)."""
+    gltf, buf = _build_gltf(baked, plan, lights)
+    return gltf, buf.blob()
+
+
+def _build_gltf(baked: BakedShow, plan: Plan, lights: list[LightTrack]) -> tuple[g.GLTF2, _Buffer]:
     n_dancers = int(baked.root_pos.shape[0])
     if n_dancers != int(plan.n_dancers):
         raise InputError(f"the baked show has {n_dancers} dancers but the plan has {plan.n_dancers}")
@@ -428,23 +434,11 @@ def build_gltf(baked: BakedShow, plan: Plan, lights: list[LightTrack]) -> tuple[
     scene_nodes.extend(add_cameras(gltf, buf, anim, baked, plan))
     gltf.animations.append(anim)
     gltf.scenes.append(g.Scene(name="show", nodes=scene_nodes))
-    blob = buf.blob()
-    gltf.buffers.append(g.Buffer(byteLength=len(blob)))
-    return gltf, blob
+    gltf.buffers.append(g.Buffer(byteLength=buf.length + (-buf.length) % 4))
+    return gltf, buf
 
 
 def write_glb(baked: BakedShow, plan: Plan, lights: list[LightTrack], path: str | Path) -> Path:
     """Write scene.glb (docs/SHOW_FORMAT.md) for a baked show, its plan and its light tracks."""
-    gltf, blob = build_gltf(baked, plan, lights)
-    return save_glb(gltf, blob, path, "the GLB")
-
-
-def save_glb(gltf: g.GLTF2, blob: bytes, path: str | Path, what: str) -> Path:
-    """Write ``gltf`` with its binary ``blob`` as one .glb file; InputError naming ``what`` if it cannot."""
-    path = Path(path)
-    gltf.set_binary_blob(blob)
-    try:
-        gltf.save_binary(str(path))
-    except OSError as e:
-        raise InputError(f"{path}: cannot write {what} ({e.strerror})") from None
-    return path
+    gltf, buf = _build_gltf(baked, plan, lights)
+    return save_glb_pieces(gltf, buf.chunks, buf.length + (-buf.length) % 4, path, "the GLB")
