@@ -12,6 +12,7 @@ import re
 from collections.abc import Sequence
 from importlib import resources
 from pathlib import Path
+from typing import TextIO
 
 from gunbu.errors import DataError, GunbuError, InputError
 from gunbu.export.characters import embed_characters
@@ -40,8 +41,8 @@ def script_safe_json(text: str) -> str:
     return text.replace("<", "\\u003c")
 
 
-def fill_template(template: str, show_json: str, glb: bytes, audio: bytes | None, audio_mime: str) -> str:
-    """Replace each placeholder (which must appear exactly once) in one pass, so inserted text is never rescanned."""
+def template_parts(template: str) -> list[str]:
+    """The template cut at its placeholders: text, placeholder, text, … (each placeholder exactly once)."""
     for p in PLACEHOLDERS:
         n = template.count(p)
         if n != 1:
@@ -49,14 +50,21 @@ def fill_template(template: str, show_json: str, glb: bytes, audio: bytes | None
                 f"the viewer template has {n} copies of {p} (expected one); rebuild the viewer "
                 "with 'make demo'"
             )
-    values = {
-        SHOW_PLACEHOLDER: script_safe_json(show_json),
-        GLB_PLACEHOLDER: base64.b64encode(glb).decode("ascii"),
-        AUDIO_PLACEHOLDER: base64.b64encode(audio).decode("ascii") if audio else "",
-        MIME_PLACEHOLDER: audio_mime if audio else "",
-    }
-    pattern = re.compile("|".join(re.escape(p) for p in PLACEHOLDERS))
-    return pattern.sub(lambda m: values[m.group(0)], template)
+    return re.split("(" + "|".join(re.escape(p) for p in PLACEHOLDERS) + ")", template)
+
+
+B64_CHUNK = 3 * (1 << 20)  # a multiple of 3 bytes: the chunks' base64 texts join into the file's
+
+
+def _write_base64(out: TextIO, path: Path, what: str) -> None:
+    """``path``'s bytes as base64, a chunk at a time: a 20-minute show's scene is hundreds of MB, and
+    holding it, its base64 text and the whole page at once took more than 2 GB (issue 17)."""
+    try:
+        with open(path, "rb") as f:
+            for chunk in iter(lambda: f.read(B64_CHUNK), b""):
+                out.write(base64.b64encode(chunk).decode("ascii"))
+    except OSError as e:
+        raise InputError(f"{path}: cannot read the {what} ({e.strerror})") from None
 
 
 def _read_bytes(path: Path, what: str) -> bytes:
@@ -84,8 +92,7 @@ def write_viewer(
     show_json_path, glb_path, html_path = Path(show_json_path), Path(glb_path), Path(html_path)
     page = template if template is not None else viewer_template()
     show_json = _read_bytes(show_json_path, "show.json").decode("utf-8").strip()
-    glb = _read_bytes(glb_path, "scene")
-    audio, mime = None, ""
+    mime = ""
     if audio_path is not None:
         audio_path = Path(audio_path)
         suffix = audio_path.suffix.lower()
@@ -95,14 +102,26 @@ def write_viewer(
                 f"use one of {', '.join(sorted(BROWSER_AUDIO_SUFFIXES))}"
             )
         mime = AUDIO_MIME[suffix]
-        audio = _read_bytes(audio_path, "audio")
-    html = fill_template(page, show_json, glb, audio, mime)
+    # The page's own text takes the language and the characters; what fills the placeholders can hold
+    # neither '<html ' nor '</body>' (escaped JSON, base64), so doing it first changes nothing.
     if lang != "en":  # --lang: the page speaks it whatever the browser's language (viewer/src/i18n.ts)
-        html = html.replace("<html ", f'<html data-gunbu-lang="{lang}" ', 1)
+        page = page.replace("<html ", f'<html data-gunbu-lang="{lang}" ', 1)
     if characters:
-        html = embed_characters(html, characters, n_dancers)
+        page = embed_characters(page, characters, n_dancers)
     try:
-        html_path.write_text(html, encoding="utf-8")
+        with open(html_path, "w", encoding="utf-8") as out:
+            for part in template_parts(page):
+                if part == SHOW_PLACEHOLDER:
+                    out.write(script_safe_json(show_json))
+                elif part == GLB_PLACEHOLDER:
+                    _write_base64(out, glb_path, "scene")
+                elif part == AUDIO_PLACEHOLDER:
+                    if audio_path is not None:
+                        _write_base64(out, audio_path, "audio")
+                elif part == MIME_PLACEHOLDER:
+                    out.write(mime)
+                else:
+                    out.write(part)
     except OSError as e:
         raise InputError(f"{html_path}: cannot write the viewer page ({e.strerror})") from None
     return html_path
