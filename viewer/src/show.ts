@@ -51,7 +51,7 @@ export interface Transition {
   departure_counts?: number[];
   arrival_counts?: number[];
 }
-export interface Move { dancer: number; move: string; start_count: number; end_count: number; role: string; reason: string; pin?: string }
+export interface Move { dancer: number; move: string; start_count: number; end_count: number; role: string; reason: string; level?: 'low' | 'floor'; pin?: string }
 /** What one of the user's pins (gunbu.edits/1) decided; only in a show planned with edits. */
 export interface Pin { pin: string; kind: string; start_count: number; end_count: number; dancers: number[]; what: string }
 export interface LightCue { t_s: number; color: string; intensity: number; pan_deg?: number; tilt_deg?: number; effect?: string }

@@ -32,6 +32,7 @@ class MoveSlot:
     end_count: int  # exclusive
     role: str
     reason: str = ""
+    level: str = "standing"  # the move's level (standing | low | floor), set when the plan is done
 
     @property
     def n_counts(self) -> int:

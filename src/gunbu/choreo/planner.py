@@ -25,6 +25,7 @@ from gunbu.choreo.fill import fill_timeline
 from gunbu.choreo.formations import choose_formations
 from gunbu.choreo.hooks import hook_sources, repeat_hooks
 from gunbu.choreo.keymotions import move_table
+from gunbu.choreo.levels import level_slots, stage_levels
 from gunbu.choreo.model import Decision, Plan
 from gunbu.choreo.pins import check_names, corrected_music, place_pins
 from gunbu.choreo.placement import place_key_motions
@@ -86,14 +87,15 @@ def plan(
     decisions += repeat_hooks(tl, designs, returns, graph, ctx)
     sources = tuple(sorted({(designs[j].start_count, designs[j].end_count) for j in returns.values()}))
     decisions += keep_stamina(tl, graph, ctx, transitions, keep=sources)
-    decisions += mirrored_halves(tl, fp.spans, ctx)  # Gunbu's group device
+    decisions += mirrored_halves(tl, fp.spans, ctx)  # Gunbu's group devices
+    decisions += stage_levels(tl, designs, fp.spans, ctx)
     decisions.sort(key=lambda x: (x.start_count, x.end_count, x.rule))
     return Plan(
         n_dancers=n,
         music=music,
         stage=stage,
         seed=int(seed),
-        slots=sorted(tl.slots, key=lambda s: (s.dancer, s.start_count)),
+        slots=sorted(level_slots(tl.slots, ctx), key=lambda s: (s.dancer, s.start_count)),
         formations=fp.spans,
         transitions=transitions,
         decisions=decisions,

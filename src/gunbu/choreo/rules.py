@@ -102,6 +102,17 @@ class DeviceRules:
 
 
 @dataclass(frozen=True)
+class LevelRules:
+    calm: bool
+    before_labels: tuple[str, ...]
+    featured: bool
+    row_m: float
+    min_counts: int
+    min_gap_counts: int
+    categories: tuple[str, ...]
+
+
+@dataclass(frozen=True)
 class FormationRules:
     max_candidates: int
     same_places_m: float
@@ -111,6 +122,7 @@ class FormationRules:
     audience: AudienceRules
     timing: TimingRules
     devices: DeviceRules
+    levels: LevelRules
 
     def __post_init__(self) -> None:
         missing = [k for k in SHAPE_KINDS if k not in self.shapes]

@@ -182,6 +182,7 @@ def _plan_entries(plan: Plan) -> dict[str, list[dict[str, Any]]]:
                 "end_count": int(s.end_count),
                 "role": s.role,
                 "reason": s.reason,
+                **({"level": s.level} if s.level != "standing" else {}),
                 **(
                     {"pin": pinned_moves[(s.dancer, s.start_count)]}
                     if (s.dancer, s.start_count) in pinned_moves
