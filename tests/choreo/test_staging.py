@@ -11,7 +11,7 @@ import gunbu.choreo.allocation as alloc
 from gunbu.choreo import plan
 from gunbu.choreo.rules import default_rules
 from gunbu.music.model import Repetition
-from gunbu.stage.audience import front_centre_place, hidden_mask
+from gunbu.stage.audience import front_centre_place, front_centre_places, hidden_mask
 
 SONG = [
     ("intro", 16),
@@ -129,3 +129,16 @@ def test_mirrored_halves_dance_the_mirror_of_their_partner(song_plan) -> None:  
             for a, b in zip(mine, theirs, strict=True):
                 # the same move, one of them its mirror
                 assert a.move.removesuffix("_mirror") == b.move.removesuffix("_mirror") and a.move != b.move
+
+
+def test_twelve_dancers_rotate_the_front_centre_pair_and_feature_a_duo(test_library, stage) -> None:  # noqa: ANN001
+    # An even, mirror-symmetric group has no centre place (nobody hidden): front centre is the pair
+    # either side of the centre line; it goes round, and a chorus features the duo out in front.
+    p = plan(make_music(120, SONG, intensity=_energy), 12, test_library, stage, seed=2)
+    who = {k for f in p.formations for k in front_centre_places(f.positions, stage)}
+    assert len(who) >= 3
+    featured = [f for f in p.formations if f.featured]
+    assert featured
+    for f in featured:
+        assert min(f.positions[k, 1] for k in f.featured) == pytest.approx(f.positions[:, 1].max())
+        assert not hidden_mask(f.positions, stage).any()

@@ -22,8 +22,7 @@ from gunbu.choreo.rules import Rules
 from gunbu.stage import Formation, Stage, Transition
 from gunbu.stage.audience import (
     audience_ready,
-    front_centre_place,
-    front_pair_places,
+    front_centre_places,
     hidden_mask,
     open_windows,
 )
@@ -68,24 +67,35 @@ def acceptable(tr: Transition, stage: Stage) -> bool:
 def stepped_out(f: Formation, stage: Stage, step_m: float) -> tuple[Formation, list[int]] | None:
     """``f`` with its front-centre place (or, in a group without one, its front-centre mirror pair: a
     featured duo) moved ``step_m`` further downstage: the featured dancers step out of the group, which
-    frames them. With the places that stepped out; None when there is no such place or no room."""
-    one = front_centre_place(f.positions, stage)
-    pair = front_pair_places(f.positions, stage) if one is None else None
-    places = [one] if one is not None else list(pair) if pair is not None else []
+    frames them. Where the front of the stage leaves less than the step, the group steps back (as far
+    as the back of the stage allows) to make the room. With the places that stepped out; None when
+    there is no such place or no room."""
+    places = list(front_centre_places(f.positions, stage))
     if not places:
         return None
     if "~featured" in f.name:  # a returning hook: its featured place is already out in front
         return f, places
     p = np.array(f.positions, dtype=float)
-    others = np.delete(p[:, 1], places)
+    rest = np.setdiff1d(np.arange(len(p)), places)
+    others = p[rest, 1]
     front = max(float(p[places[0], 1]), float(others.max()) if len(others) else -np.inf)
     # Out in front of everybody, by a step where the stage has room (by half a step at least).
     z = min(stage.half_z_m, front + step_m)
-    if len(others) and z - float(others.max()) < 0.5 * step_m:
-        return None
+    if len(others):
+        back = min(step_m - (z - float(others.max())), float(others.min()) + stage.half_z_m)
+        if back > 1e-9:
+            p[rest, 1] -= round(back, 2)
+        if z - float(p[rest, 1].max()) < 0.5 * step_m - 1e-9:
+            return None
     p[places, 1] = z
-    g = Formation(f"{f.name}~featured", f.shape, p, frozenset(f.families - {"fb_symmetric"}))
-    if g.min_spacing_m() < stage.min_spacing_m - 1e-9 or hidden_mask(p, stage).any():
+    g: Formation | None = Formation(
+        f"{f.name}~featured", f.shape, p, frozenset(f.families - {"fb_symmetric"})
+    )
+    # Nearer the house the featured dancers' shadows widen: the rows behind open their windows again.
+    g = open_windows(g, stage) if g is not None and hidden_mask(p, stage).any() else g
+    if g is None or g.min_spacing_m() < stage.min_spacing_m - 1e-9 or hidden_mask(g.positions, stage).any():
+        return None
+    if set(front_centre_places(g.positions, stage)) != set(places):
         return None
     return g, places
 
@@ -99,11 +109,10 @@ class Centre:
         self.held = np.zeros(n, dtype=int)
         self.featured = np.zeros(n, dtype=int)
 
-    def record(self, tr_end: np.ndarray, stage: Stage) -> int | None:
-        d = front_centre_place(tr_end, stage)
-        if d is not None:
-            self.held[d] += 1
-        return d
+    def record(self, tr_end: np.ndarray, stage: Stage) -> tuple[int, ...]:
+        who = front_centre_places(tr_end, stage)
+        self.held[list(who)] += 1
+        return who
 
     def turn_order(self, here: np.ndarray, place_xz: np.ndarray, featured: bool) -> list[int]:
         """Dancers to offer the front-centre place, best first."""
@@ -117,8 +126,7 @@ class Centre:
             out = stepped_out(f, stage, self.step_m)
             if out is not None:
                 return out
-        one = front_centre_place(f.positions, stage)
-        return f, ([one] if one is not None else [])
+        return f, list(front_centre_places(f.positions, stage))
 
     def rotate(
         self,
@@ -133,7 +141,8 @@ class Centre:
         the next dancer of the turn order front centre (eq. (1) for the others) when that keeps every
         guarantee and the reach; with the dancers front centre (the featured duo in a group without a
         centre place) and the reason."""
-        now = front_centre_place(tr.end, stage)
+        now_at = front_centre_places(tr.end, stage)
+        now = now_at[0] if now_at else None
         forms = []
         for f in [tr.formation, *[o for o in others if o.pattern != tr.formation.pattern]]:
             g, places = self._centre_places(f, stage, featured)
@@ -143,8 +152,8 @@ class Centre:
             return tr, (), ""
         g0, p0 = forms[0]
         order = self.turn_order(here, g0.positions[p0[0]], featured)
-        if not featured and now is not None and self.held[now] == self.held[order[0]]:
-            return tr, (now,), f"dancer {now + 1} front centre by eq. (1) (their turn)"
+        if not featured and now_at and max(self.held[k] for k in now_at) == self.held[order[0]]:
+            return tr, now_at, f"{_names(now_at)} front centre by eq. (1) (their turn)"
         # Everybody in turn order (each try costs one assignment), eq. (1)'s own choice last.
         offer = [k for k in order if k != now] + ([now] if now is not None else [])
         for d in offer:
@@ -153,7 +162,7 @@ class Centre:
                 if cand is None or not acceptable(cand, stage) or cand.longest_distance_m > reach_m:
                     continue
                 who = _standing_on(cand.end, g.positions[places])
-                names = " and ".join(f"dancer {k + 1}" for k in who)
+                names = _names(who)
                 instead = (
                     ""
                     if g.pattern == tr.formation.pattern
@@ -167,11 +176,11 @@ class Centre:
                     )
                 how = "by eq. (1)" if d == now else "in turn"
                 return cand, who, f"{names} front centre {how}{instead}"
-        return (
-            tr,
-            (() if now is None else (now,)),
-            "" if now is None else f"dancer {now + 1} front centre by eq. (1)",
-        )
+        return tr, now_at, f"{_names(now_at)} front centre by eq. (1)" if now_at else ""
+
+
+def _names(who: Sequence[int]) -> str:
+    return " and ".join(f"dancer {k + 1}" for k in who)
 
 
 def _standing_on(end: np.ndarray, spots: np.ndarray) -> tuple[int, ...]:

@@ -2,7 +2,8 @@
 
 - **hidden share**: the share of formation time (counts) in which some dancer is hidden from the
   front-centre seat (:func:`gunbu.stage.audience.hidden_mask`);
-- **front-centre dancers**: how many different dancers stand on the front-centre place over the song;
+- **front-centre dancers**: how many different dancers stand on the front-centre place (or, in a
+  formation without one, the front-centre pair) over the song;
 - **depth share**: the depth of the stage the formations span over the song (front-most minus back-most
   place, over the stage's depth);
 - **staggered share**: the share of transitions whose dancers do not all leave and arrive together;
@@ -21,7 +22,7 @@ import numpy as np
 
 from gunbu.lighting.cues import LightCue, LightTrack
 from gunbu.stage import Stage
-from gunbu.stage.audience import front_centre_place, hidden_mask
+from gunbu.stage.audience import front_centre_places, hidden_mask
 
 VERSE_LABELS = ("A", "B", "C", "verse")
 
@@ -45,8 +46,12 @@ def hidden_share(doc: dict[str, Any]) -> float:
 
 def front_centre_dancers(doc: dict[str, Any]) -> int:
     stage = _stage(doc)
-    who = {front_centre_place(np.asarray(f["positions"], dtype=float), stage) for f in doc["formations"]}
-    return len(who - {None})
+    who = {
+        k
+        for f in doc["formations"]
+        for k in front_centre_places(np.asarray(f["positions"], dtype=float), stage)
+    }
+    return len(who)
 
 
 def depth_share(doc: dict[str, Any]) -> float:

@@ -185,3 +185,15 @@ def front_pair_places(positions: np.ndarray, stage: Stage | None = None) -> tupl
     b = min(right, key=lambda k: (p[k, 0], k))
     mirror = abs(p[a, 0] + p[b, 0]) < 0.05 and abs(p[a, 1] - p[b, 1]) < 0.05
     return (a, b) if mirror else None
+
+
+def front_centre_places(positions: np.ndarray, stage: Stage | None = None) -> tuple[int, ...]:
+    """Who stands front centre: the centre place (:func:`front_centre_place`) or, in a formation without
+    one, the mirror pair either side of the centre line at the front (:func:`front_pair_places`; a
+    mirror-symmetric formation of an even group where nobody is hidden never has a centre place: its
+    centre line holds an even number of dancers, and one of two there hides the other); () when neither."""
+    one = front_centre_place(positions, stage)
+    if one is not None:
+        return (one,)
+    pair = front_pair_places(positions, stage)
+    return tuple(pair) if pair is not None else ()
