@@ -10,6 +10,13 @@ chorus / verse light-intensity ratio is measured on the **human** section labels
 
     .venv/bin/python bench/bench_staging.py               # all 50 dev songs
     .venv/bin/python bench/bench_staging.py --songs 10    # a subset (the first 10 by name)
+    .venv/bin/python bench/bench_staging.py --every 5     # a deterministic sample: every 5th song by name
+
+The plans dance the default show's moves (the captured AIST++ library, ``Library.vocabulary()``; its
+level tags give the levels device its low moves); ``--library keyframed`` measures the keyframed one.
+Also measured: levels per song (eights where some dancers go low while the others stand), jump travels
+into a section quieter than the song's median count (target 0), the stamina budget (the largest share of
+jumps and hops in any 64-count window over every dancer, target ≤ 15 %) and the accent hit rate.
 
 Prints the '## Staging' Markdown section to stdout; progress on stderr.
 """
@@ -38,10 +45,14 @@ KEYS = (
     ("depth_share", "stage depth used", "{:.0%}", ">= 60%"),
     ("staggered_share", "transitions staggered or sequential", "{:.0%}", ">= 30%"),
     ("featured_spans", "featured spans per song", "{:.1f}", ">= 1 with a chorus"),
+    ("levels", "levels per song (eights with some dancers low)", "{:.1f}", ">= 1"),
+    ("calm_jump_travels", "jump travels into calm sections", "{:.0f}", "0"),
+    ("max_jump_share_64", "max jump/hop share in a 64-count window", "{:.0%}", "<= 15%"),
     ("canons", "canons per song", "{:.1f}", ""),
     ("canon_stage_order_share", "canons in stage order", "{:.0%}", "100%"),
     ("crossings", "path crossings (total)", "{:.0f}", "0"),
     ("min_clearance_m", "min clearance in transitions (m)", "{:.2f}", ">= 0.60"),
+    ("accent_hit_rate", "accents met", "{:.0%}", ">= 90%"),
 )
 
 
@@ -62,6 +73,7 @@ def plan_doc(p, stage) -> dict:  # noqa: ANN001
     from gunbu.show.document import _plan_entries
 
     doc = _plan_entries(p)
+    doc["music"] = p.music.to_dict()
     doc["stage"] = {
         "width_m": stage.width_m,
         "depth_m": stage.depth_m,
@@ -71,17 +83,21 @@ def plan_doc(p, stage) -> dict:  # noqa: ANN001
     return doc
 
 
-def measure_song(path: Path, seed: int) -> dict:
+def measure_song(path: Path, seed: int, library_name: str = "aist") -> dict:
     from gunbu.choreo import plan as make_plan
+    from gunbu.choreo.keymotions import move_table
     from gunbu.lighting import design_lights
-    from gunbu.metrics import staging
+    from gunbu.metrics import staging, structure
     from gunbu.metrics.baseline import bake_show
+    from gunbu.metrics.stamina import stamina_measures
+    from gunbu.metrics.timeline import move_grid
     from gunbu.motion import Library
     from gunbu.music import analyze
     from gunbu.stage import Stage
 
     music = analyze(path)
-    library = Library.load_builtin()
+    library = Library.vocabulary(library_name)
+    info = move_table(library)
     stage = Stage()
     has_chorus = any(s.label == "chorus" for s in music.sections)
     out: dict = {"song": path.stem, "has_chorus": has_chorus}
@@ -101,6 +117,12 @@ def measure_song(path: Path, seed: int) -> dict:
             (float(t.transition.min_clearance_m) for t in p.transitions), default=math.inf
         )
         m["plan_cpu_s"] = cpu
+        m["levels"] = sum(1 for d in p.decisions if d.rule == "levels")
+        st = stamina_measures(doc, info)
+        m["calm_jump_travels"] = st["mood_jump_travels_in_calm_sections"]
+        m["max_jump_share_64"] = st["stamina_max_jump_share_64"]
+        grid = move_grid(doc["moves"], n, music.n_counts, first_dancer=1)
+        m["accent_hit_rate"] = structure.accent_hit_rate([a.count for a in music.accents], grid)
         if n == LIT_DANCERS:
             _doc, baked = bake_show(p, library, 30)
             tracks = design_lights(p, baked.energy_per_count, seed)
@@ -116,17 +138,18 @@ def mean(rows: list[dict], n: int, key: str) -> float:
     return float(np.mean(v)) if v else float("nan")
 
 
-def section(rows: list[dict], seconds: float) -> str:
+def section(rows: list[dict], seconds: float, library: str = "aist") -> str:
     lines = [
         "## Staging",
         "",
         f"`bench/bench_staging.py`: {len(rows)} RWC pop dev songs × {', '.join(map(str, DANCERS))} dancers, "
-        f"seed 0, default 10 × 8 m stage ({seconds:.0f} s wall on a loaded machine). Means over the songs; the worst song in brackets.",
+        f"the {library} library, seed 0, default 10 × 8 m stage ({seconds:.0f} s wall on a loaded machine). "
+        "Means over the songs; the worst song in brackets.",
         "",
         "| measure | " + " | ".join(f"{n} dancers" for n in DANCERS) + " | target |",
         "|---|" + "---|" * len(DANCERS) + "---|",
     ]
-    worst_max = {"hidden_share", "crossings"}
+    worst_max = {"hidden_share", "crossings", "calm_jump_travels", "max_jump_share_64"}
     for key, label, spec, target in KEYS:
         cells = []
         for n in DANCERS:
@@ -137,8 +160,8 @@ def section(rows: list[dict], seconds: float) -> str:
             worst = max(vals) if key in worst_max else min(vals)
             cells.append(f"{spec.format(float(np.mean(vals)))} ({spec.format(float(worst))})")
         lines.append(f"| {label} | " + " | ".join(cells) + f" | {target} |")
-    fc7 = [r[7]["front_centre_dancers"] for r in rows]
-    feat = [r[7]["featured_spans"] for r in rows if r["has_chorus"]]
+    fc = {n: [r[n]["front_centre_dancers"] for r in rows] for n in DANCERS}
+    feat = {n: [r[n]["featured_spans"] for r in rows if r["has_chorus"]] for n in DANCERS}
     offsets = sorted({o for r in rows for n in DANCERS for o in r[n]["canon_offsets"]})
     hum = [
         r[LIT_DANCERS]["light_ratio_human"]
@@ -150,8 +173,11 @@ def section(rows: list[dict], seconds: float) -> str:
     ]
     lines += [
         "",
-        f"- 7 dancers: songs with ≥ 3 front-centre dancers {sum(1 for v in fc7 if v >= 3)}/{len(fc7)}; "
-        f"songs with a chorus and ≥ 1 featured span {sum(1 for v in feat if v >= 1)}/{len(feat)}.",
+        "- songs with ≥ 3 front-centre dancers: "
+        + ", ".join(f"{sum(1 for v in fc[n] if v >= 3)}/{len(fc[n])} at {n}" for n in DANCERS)
+        + "; songs with a chorus and ≥ 1 featured span: "
+        + ", ".join(f"{sum(1 for v in feat[n] if v >= 1)}/{len(feat[n])} at {n}" for n in DANCERS)
+        + ".",
         f"- canon offsets used (counts): {', '.join(f'{o:g}' for o in offsets) or '-'}.",
         f"- light intensity chorus / verses ({LIT_DANCERS} dancers): human labels mean "
         f"{np.mean(hum):.2f}, median {np.median(hum):.2f}, ≥ 1.2 in {sum(1 for v in hum if v >= 1.2)}/{len(hum)} "
@@ -165,6 +191,8 @@ def section(rows: list[dict], seconds: float) -> str:
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--songs", type=int, default=50)
+    ap.add_argument("--every", type=int, default=1, help="measure every k-th song by name (a fixed sample)")
+    ap.add_argument("--library", default="aist", help="the built-in move library the plans dance")
     ap.add_argument("--seed", type=int, default=0)
     ap.add_argument("--jobs", type=int, default=1)
     ap.add_argument(
@@ -177,7 +205,7 @@ def main(argv: list[str] | None = None) -> int:
     if not (RWC / "midi").is_dir():
         print(f"## Staging\n\n_Skipped: the RWC dev songs are not at {RWC}._\n")
         return 0
-    songs = sorted((RWC / "midi").glob("*.mid"))[: max(1, args.songs)]
+    songs = sorted((RWC / "midi").glob("*.mid"))[:: max(1, args.every)][: max(1, args.songs)]
     t0 = time.perf_counter()
     deadline = t0 + args.budget_s if args.budget_s > 0 else math.inf
     rows = []
@@ -187,7 +215,7 @@ def main(argv: list[str] | None = None) -> int:
         while todo or pending:
             while todo and len(pending) < max(1, args.jobs) and time.perf_counter() < deadline:
                 s = todo.pop(0)
-                pending[pool.submit(measure_song, s, args.seed)] = s
+                pending[pool.submit(measure_song, s, args.seed, args.library)] = s
             if not pending:
                 break
             done, _ = wait(list(pending), return_when=FIRST_COMPLETED)
@@ -202,7 +230,7 @@ def main(argv: list[str] | None = None) -> int:
                 _log_row(r)
     rows.sort(key=lambda r: r["song"])
     if rows:
-        print(section(rows, time.perf_counter() - t0))
+        print(section(rows, time.perf_counter() - t0, args.library))
     return 0
 
 
@@ -211,6 +239,8 @@ def _log_row(r: dict) -> None:
     log(
         f"staging: {r['song']} hidden {g['hidden_share']:.0%} centre {g['front_centre_dancers']} "
         f"depth {g['depth_share']:.0%} staggered {g['staggered_share']:.0%} featured {g['featured_spans']} "
+        f"levels {g['levels']} calm jumps {g['calm_jump_travels']} jump share {g['max_jump_share_64']:.0%} "
+        f"accents {g['accent_hit_rate']:.0%} 12: centre {r[12]['front_centre_dancers']} featured {r[12]['featured_spans']} "
         f"light {g['light_ratio_human']:.2f}/{g['light_ratio_own']:.2f}"
     )
 

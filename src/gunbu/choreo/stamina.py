@@ -220,6 +220,7 @@ def _jump_budget(
     info = swapper.info
     out: list[Decision] = []
     limit = sr.max_jump_share + 1e-9
+    start = 0  # windows before this one were over the budget with nothing left to swap
     while True:
         idx = _slots_of(tl, k)
         mask = jump_counts(
@@ -228,9 +229,10 @@ def _jump_budget(
             tl.n_counts,
         )
         share = window_share(mask, sr.window_counts)
-        if not share.size or share.max() <= limit:
+        over = np.flatnonzero(share[start:] > limit)
+        if not over.size:
             return out
-        w0 = int(np.argmax(share > limit))
+        w0 = start + int(over[0])
         w1 = w0 + min(sr.window_counts, tl.n_counts)
         # The filled jump of that window that lasts longest (then the latest) goes first, then the key
         # motions (swapped for a move that hits on the same count), last everybody's travel.
@@ -240,7 +242,8 @@ def _jump_budget(
             if tl.slots[i].start_count < w1
             and tl.slots[i].end_count > w0
             and is_jump(info[tl.slots[i].move])
-            and not _is_hook(tl.slots[i], swapper.keep)
+            # A travel belongs to its change of formation, not to the hook its counts end.
+            and (tl.slots[i].role == "travel" or not _is_hook(tl.slots[i], swapper.keep))
         ]
         new = None
 
@@ -273,7 +276,9 @@ def _jump_budget(
                 out.append(_swap(tl, i, new, why))
                 break
         if new is None:
-            return out  # only travels (or moves with no stand-in) jump there: reported, not forced
+            # Only travels (or moves with no stand-in) jump there: reported, not forced; the later
+            # windows are still kept.
+            start = w0 + 1
 
 
 def _breaths(tl: Timeline, k: int, swapper: _Swapper, sr: StaminaRules) -> list[Decision]:
