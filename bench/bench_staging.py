@@ -24,6 +24,7 @@ Prints the '## Staging' Markdown section to stdout; progress on stderr.
 from __future__ import annotations
 
 import argparse
+import json
 import math
 import os
 import sys
@@ -193,6 +194,12 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--songs", type=int, default=50)
     ap.add_argument("--every", type=int, default=1, help="measure every k-th song by name (a fixed sample)")
     ap.add_argument("--library", default="aist", help="the built-in move library the plans dance")
+    ap.add_argument(
+        "--rows",
+        type=Path,
+        help="keep each song's measures in this JSON-lines file as it is done; songs "
+        "already in it are not measured again (a run stopped by its budget goes on from there)",
+    )
     ap.add_argument("--seed", type=int, default=0)
     ap.add_argument("--jobs", type=int, default=1)
     ap.add_argument(
@@ -208,10 +215,10 @@ def main(argv: list[str] | None = None) -> int:
     songs = sorted((RWC / "midi").glob("*.mid"))[:: max(1, args.every)][: max(1, args.songs)]
     t0 = time.perf_counter()
     deadline = t0 + args.budget_s if args.budget_s > 0 else math.inf
-    rows = []
+    rows = _kept_rows(args.rows, {s.stem for s in songs})
+    todo = [s for s in songs if s.stem not in {r["song"] for r in rows}]
     with ProcessPoolExecutor(max_workers=max(1, args.jobs)) as pool:
         pending: dict = {}
-        todo = list(songs)
         while todo or pending:
             while todo and len(pending) < max(1, args.jobs) and time.perf_counter() < deadline:
                 s = todo.pop(0)
@@ -228,10 +235,25 @@ def main(argv: list[str] | None = None) -> int:
                     continue
                 rows.append(r)
                 _log_row(r)
+                if args.rows is not None:
+                    with args.rows.open("a") as fh:
+                        fh.write(json.dumps(r) + "\n")
     rows.sort(key=lambda r: r["song"])
     if rows:
         print(section(rows, time.perf_counter() - t0, args.library))
     return 0
+
+
+def _kept_rows(path: Path | None, wanted: set[str]) -> list[dict]:
+    """The rows of ``path`` (JSON lines) for the songs in ``wanted``, with the dancer keys as ints."""
+    if path is None or not path.exists():
+        return []
+    out = []
+    for line in path.read_text().splitlines():
+        r = json.loads(line)
+        if r["song"] in wanted:
+            out.append({(int(k) if k.isdigit() else k): v for k, v in r.items()})
+    return out
 
 
 def _log_row(r: dict) -> None:

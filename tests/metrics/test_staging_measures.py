@@ -45,3 +45,25 @@ def test_a_canon_reports_its_order_offset_and_stage_order() -> None:
     ]
     (c,) = staging.canon_report(_doc([f], [], moves))
     assert c == {"start_count": 8, "order": [1, 2, 3], "offset_counts": 2.0, "stage_order": "left to right"}
+
+
+def test_level_eights_count_some_dancers_low_while_the_others_stand() -> None:
+    def mv(k: int, a: int, level: str | None) -> dict:
+        return {
+            "dancer": k,
+            "move": "x",
+            "start_count": a,
+            "end_count": a + 8,
+            "role": "group",
+            "reason": "",
+        } | ({"level": level} if level else {})
+
+    moves = [
+        mv(1, 0, "low"),
+        mv(2, 0, None),
+        mv(1, 8, "low"),
+        mv(2, 8, "low"),
+        mv(1, 16, None),
+        mv(2, 16, None),
+    ]
+    assert staging.level_eights(_doc([], [], moves)) == 1  # all low (8) and nobody low (16) do not count

@@ -46,6 +46,7 @@ ROWS: tuple[tuple[str, str, str, str, str], ...] = (
     ("depth_share", "stage depth used", "{:.0%}", ">= 60%", ""),
     ("staggered_share", "transitions staggered or sequential", "{:.0%}", ">= 30%", ""),
     ("featured_spans", "featured-dancer spans", "{:d}", ">= 1 with a chorus", ""),
+    ("level_eights", "eights with some dancers low, others standing", "{:d}", ">= 1", ""),
     ("canons", "canons", "{:d}", "", ""),
     ("canons_in_stage_order", "canons running in stage order", "{:d}", "all", ""),
     ("canon_offset_counts", "canon offset (counts, median)", "{:.0f}", "1, 2 or 4 by tempo", ""),

@@ -10,6 +10,7 @@
 - **canons**: each canon's order (the dancers by their first entry), its offset in counts, and
   whether the order runs through the stage (left→right, front→back, centre-out or their reverses);
 - **featured spans**: formations in which a featured dancer stands out of the group;
+- **level eights**: eights in which some dancers dance low (moves marked ``level``) while others stand;
 - **light ratio**: mean light intensity (all spots) in the chorus over that in the verses, on the
   show's own section labels or on given (e.g. human) ones.
 """
@@ -137,6 +138,24 @@ def featured_spans(doc: dict[str, Any]) -> int:
     return sum(1 for f in doc["formations"] if f.get("featured"))
 
 
+def level_eights(doc: dict[str, Any]) -> int:
+    """Eights (from the song's eights, else every 8 counts) with some but not all dancers low for at
+    least half of it: the levels device as the audience sees it."""
+    n = max((int(m["dancer"]) for m in doc["moves"]), default=0)
+    starts = [int(e["start_count"]) for e in doc.get("music", {}).get("eights", [])]
+    end = max((int(m["end_count"]) for m in doc["moves"]), default=0)
+    starts = starts or list(range(0, end, 8))
+    low = np.zeros((n, end + 8), dtype=bool)
+    for m in doc["moves"]:
+        if m.get("level") in ("low", "floor"):
+            low[int(m["dancer"]) - 1, int(m["start_count"]) : int(m["end_count"])] = True
+    out = 0
+    for a in starts:
+        who = low[:, a : a + 8].sum(axis=1) >= 4
+        out += int(0 < who.sum() < n)
+    return out
+
+
 def light_ratio(doc: dict[str, Any], sections_s: list[tuple[float, float, str]] | None = None) -> float:
     """Mean intensity of all lights in the chorus over that in the verses (nan without both); sections
     as (start_s, end_s, label), the show's own sections when not given."""
@@ -193,6 +212,7 @@ def staging_measures(doc: dict[str, Any]) -> dict[str, float]:
         "depth_share": depth_share(doc),
         "staggered_share": staggered_share(doc),
         "featured_spans": featured_spans(doc),
+        "level_eights": level_eights(doc),
         "canons": len(canons),
         "canons_in_stage_order": sum(1 for c in canons if c["stage_order"]),
         "canon_offset_counts": float(np.median(offsets)) if offsets else float("nan"),
