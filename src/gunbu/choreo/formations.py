@@ -29,6 +29,7 @@ from gunbu.choreo.staging import (
     music_counts,
     placed_in_depth,
 )
+from gunbu.choreo.texture import calm_between
 from gunbu.choreo.travel import choose_travel_move, local_tempo_bpm, rank_travel_kinds, travel_counts
 from gunbu.stage import Formation, Stage, Transition, patterns, plan_transition
 
@@ -172,7 +173,7 @@ class _Chooser:
             widened(list(patterns(n, stage)), stage, n, rules.formation.wide), stage, rules
         )
         energies = sorted(d.texture.energy for d in designs)
-        self.energy_median = float(np.median(energies))
+        self.energy_median, self.intensity = float(np.median(energies)), np.asarray(music.intensity, float)
         self.energy_high = float(np.quantile(energies, 0.75)) if len(energies) > 3 else 2.0
         self.centre = Centre(n, rules.formation.audience.featured_step_m)
         self.design_turn = 0
@@ -396,7 +397,9 @@ class _Chooser:
             t = staged_t
         tempo = local_tempo_bpm(self.music.counts_s, b, self.music.tempo_bpm)
         m_per_count = longest / t
-        kinds = rank_travel_kinds(tempo, d.texture.energy, m_per_count, self.rules, calm=d.texture.calm)
+        # No jumps into a calm part, nor through a quiet section (an early arrival lands before it).
+        calm = d.texture.calm or calm_between(self.intensity, self.music.sections, arrive - t, arrive)
+        kinds = rank_travel_kinds(tempo, d.texture.energy, m_per_count, self.rules, calm=calm)
         move, kind = choose_travel_move(self.moves, kinds, d.texture.energy, rng)
         why_travel = (
             f"{kind} travel ({tempo:.0f} BPM, energy {d.texture.energy:.2f}, longest path "

@@ -8,6 +8,7 @@ arms carry the section (which decides the formation shapes, METHOD §3.3).
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from dataclasses import dataclass
 
 import numpy as np
@@ -138,10 +139,15 @@ def split_points(section: Section, music: MusicAnalysis, long_counts: int) -> li
     return points
 
 
-def _calm(intensity: np.ndarray, section: Section) -> bool:
+def section_calm(intensity: np.ndarray, section: Section) -> bool:
     """A section quieter than the song's median count (issue 18 item 4: no jumps travel into it)."""
     seg = intensity[section.start_count : section.end_count]
     return bool(seg.size) and float(seg.mean()) < float(np.median(intensity))
+
+
+def calm_between(intensity: np.ndarray, sections: Sequence[Section], a: int, b: int) -> bool:
+    """Whether a section quieter than the song's median count overlaps counts [a, b] (its end too)."""
+    return any(section_calm(intensity, s) for s in sections if s.start_count <= b and s.end_count > a)
 
 
 def read_textures(music: MusicAnalysis, rules: Rules) -> list[SectionTexture]:
@@ -207,7 +213,7 @@ def read_textures(music: MusicAnalysis, rules: Rules) -> list[SectionTexture]:
                     drum=drum,
                     drum_starts=drum_starts,
                     ending=ending,
-                    calm=_calm(intensity, section),
+                    calm=section_calm(intensity, section),
                 )
             )
     return out
