@@ -98,6 +98,27 @@ def _tile(counts: int, energy: float, pool: dict[int, list[str]], ctx: PlanConte
     return out if left == 0 else []
 
 
+def _low_runs(
+    slots: list[MoveSlot], energy: float, pool: dict[int, list[str]], ctx: PlanContext, min_counts: int
+) -> list[tuple[list[MoveSlot], list[str]]] | None:
+    """The runs of back-to-back free ``slots`` with the low moves that tile each exactly (a run no
+    low moves tile keeps its moves); None when the tiled runs cover fewer than ``min_counts``."""
+    runs: list[list[MoveSlot]] = []
+    for x in slots:
+        if runs and runs[-1][-1].end_count == x.start_count:
+            runs[-1].append(x)
+        else:
+            runs.append([x])
+    out = []
+    for j, run in enumerate(runs):
+        moves = _tile(run[-1].end_count - run[0].start_count, energy, pool, ctx, j)
+        if moves:
+            out.append((run, moves))
+    if sum(r[-1].end_count - r[0].start_count for r, _ in out) < min_counts:
+        return None
+    return out
+
+
 def who_goes_low(p: np.ndarray, standing: tuple[int, ...], row_m: float) -> tuple[list[int], str]:
     """The dancers who go low in formation places ``p`` (see the module), and how to say it."""
     n = len(p)
@@ -178,19 +199,16 @@ def stage_levels(
         rows = {k: _free_slots(tl, k, a, a + 8, lv.min_counts) for k in low}
         if not low or any(r is None for r in rows.values()):
             continue
-        tiles = {
-            k: [_tile(s.n_counts, d.texture.energy, pool, ctx, j) for j, s in enumerate(rows[k] or [])]
-            for k in low
-        }
-        if any(not t for ts in tiles.values() for t in ts):
+        plans = {k: _low_runs(rows[k] or [], d.texture.energy, pool, ctx, lv.min_counts) for k in low}
+        if any(pl is None for pl in plans.values()):
             continue
         reason = f"levels: {who_why} ({spot.why}; rules [formation.levels])"
-        drop = {id(s) for k in low for s in rows[k] or []}
-        tl.slots = [s for s in tl.slots if id(s) not in drop]
+        drop = {id(x) for k in low for run, _ in plans[k] or [] for x in run}
+        tl.slots = [x for x in tl.slots if id(x) not in drop]
         for k in low:
-            for s, moves in zip(rows[k] or [], tiles[k], strict=True):
-                tl.busy[k, s.start_count : s.end_count] = False
-                c = s.start_count
+            for run, moves in plans[k] or []:
+                c = run[0].start_count
+                tl.busy[k, c : run[-1].end_count] = False
                 for m in moves:
                     tl.put(k, m, c, c + ctx.moves[m].counts, "group", reason)
                     c += ctx.moves[m].counts
