@@ -9,6 +9,7 @@ show is there and was made from the same song file, options and Gunbu (the entry
 
 from __future__ import annotations
 
+import argparse
 import hashlib
 import json
 import os
@@ -16,11 +17,12 @@ import shutil
 import sys
 import tempfile
 import time
-from collections.abc import Iterable
+from collections.abc import Callable, Iterable
 from dataclasses import asdict, dataclass
 from pathlib import Path
 from typing import Any
 
+from gunbu.about import version_text
 from gunbu.errors import GunbuError, InputError
 from gunbu.options import ShowOptions, check_options, parse_exports, parse_library
 from gunbu.progress import Progress
@@ -71,8 +73,6 @@ def options_dict(opts: ShowOptions) -> dict[str, Any]:
 
 def song_key(song: Path, opts: ShowOptions) -> str:
     """SHA-256 over the song file's bytes, the options and the Gunbu version and data: what a show is made from."""
-    from gunbu.about import version_text
-
     h = hashlib.sha256()
     try:
         with open(song, "rb") as f:
@@ -117,6 +117,7 @@ def write_manifest(folder: Path, doc: dict[str, Any]) -> None:
 
 def run_song(song: str, out: str, opts: dict[str, Any]) -> dict[str, Any]:
     """One song's show (the Ray task, also run in-process by tests): the manifest fields it knows."""
+    # The show pipeline (2 s to import) is loaded by the process that runs a song, not by the CLI.
     import gunbu.build
     from gunbu.pipeline import generate
 
@@ -182,7 +183,7 @@ class Batch:
 
 def start_ray(address: str | None, workers: int | None) -> Any:
     try:
-        import ray
+        import ray  # the optional dependency of gunbu[batch], loaded only to run a batch
     except ImportError:
         raise InputError(RAY_HINT) from None
     kw: dict[str, Any] = {"include_dashboard": False, "log_to_driver": False, "logging_level": "error"}
@@ -228,7 +229,7 @@ def run_batch(
 
 
 def _dispatch(ray: Any, batch: Batch, progress: Progress, workers: int | None) -> None:
-    from tqdm import tqdm
+    from tqdm import tqdm  # with ray, of gunbu[batch]
 
     task = ray.remote(num_cpus=1, max_retries=0)(run_song)
     opts = options_dict(batch.opts)
@@ -264,7 +265,9 @@ def _dispatch(ray: Any, batch: Batch, progress: Progress, workers: int | None) -
     bar.close()
 
 
-def add_parser(sub: Any, common: list[Any], dancers: Any, fps: Any) -> None:
+def add_parser(
+    sub: Any, common: list[argparse.ArgumentParser], dancers: Callable[[str], int], fps: Callable[[str], int]
+) -> None:
     """The ``gunbu batch`` command's arguments (``cli`` passes its validators)."""
     p = sub.add_parser(
         "batch",
@@ -302,7 +305,7 @@ def add_parser(sub: Any, common: list[Any], dancers: Any, fps: Any) -> None:
     p.add_argument("--workers", type=int, metavar="K", help="songs at once (default: every core)")
 
 
-def command(args: Any, progress: Progress, stage: tuple[float, float] | None) -> None:
+def command(args: argparse.Namespace, progress: Progress, stage: tuple[float, float] | None) -> None:
     """``gunbu batch``: check the arguments, run, print the summary; Ctrl-C stops with the manifest kept."""
     paths = list(args.songs) + (read_song_list(args.list) if args.list else [])
     if args.workers is not None and args.workers < 1:

@@ -78,8 +78,8 @@ def _free_slots(tl: Timeline, k: int, a: int, b: int, min_counts: int) -> list[M
         and a <= s.start_count
         and s.end_count <= b
         and s.role not in KEEP_ROLES
-        and not s.reason.startswith(("pinned by", "mirrored halves", "levels"))
-        and "returns: as at" not in s.reason
+        and s.origin == "plan"  # not a hook's return nor a user's pin
+        and not s.reason.startswith(("mirrored halves", "levels"))
     ]
     if sum(s.n_counts for s in own) < min_counts:
         return None

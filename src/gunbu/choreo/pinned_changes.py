@@ -21,7 +21,8 @@ from gunbu.choreo.pinned_formations import (
     opening_formation,
     pinned_change,
 )
-from gunbu.choreo.sections import SectionDesign
+from gunbu.choreo.sections import SectionDesign, design_at
+from gunbu.choreo.seeding import rng_for
 from gunbu.edits import FormationPin
 from gunbu.errors import InputError
 from gunbu.stage import Stage, Transition
@@ -95,7 +96,7 @@ def choose_pinned(
     for count, kind, obj in sorted(events, key=lambda e: (e[0], e[1])):
         if count >= ch.music.n_counts:
             continue
-        d = _design_at(designs, count)
+        d = design_at(designs, count)
         soon = [p for p in pins if count <= p.start_count < count + min_hold + max_travel and p is not obj]
         if kind == 0:
             assert isinstance(obj, Pinned)
@@ -115,14 +116,6 @@ def choose_pinned(
             continue
         ch.change_at(d if kind == 1 else shifted_design(d, count), entered)
     return notes
-
-
-def _design_at(designs: list[SectionDesign], count: int) -> SectionDesign:
-    d = designs[0]
-    for x in designs:
-        if x.start_count <= count:
-            d = x
-    return d
 
 
 def _pinned_travel(
@@ -202,6 +195,4 @@ def _featured_change(here: np.ndarray, pin: Pinned, ch: _ChooserLike) -> Transit
 
 
 def _rng(ch: _ChooserLike, pin: Pinned) -> np.random.Generator:
-    from gunbu.choreo.seeding import rng_for
-
     return rng_for(ch.seed, "pin", pin.ref, pin.start_count)
