@@ -397,8 +397,8 @@ class _Chooser:
             t = staged_t
         tempo = local_tempo_bpm(self.music.counts_s, b, self.music.tempo_bpm)
         m_per_count = longest / t
-        # No jumps into a calm part, nor through a quiet section (an early arrival lands before it).
-        calm = d.texture.calm or calm_between(self.intensity, self.music.sections, arrive - t, arrive)
+        # No jumps into a calm part, nor landing in a quiet section (an early arrival lands before it).
+        calm = d.texture.calm or calm_between(self.intensity, self.music.sections, arrive, arrive)
         kinds = rank_travel_kinds(tempo, d.texture.energy, m_per_count, self.rules, calm=calm)
         move, kind = choose_travel_move(self.moves, kinds, d.texture.energy, rng)
         why_travel = (
