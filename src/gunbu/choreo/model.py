@@ -36,6 +36,7 @@ class MoveSlot:
     role: str
     reason: str = ""
     origin: Origin = "plan"
+    level: str = "standing"  # the move's level (standing | low | floor), set when the plan is done
 
     @property
     def n_counts(self) -> int:
