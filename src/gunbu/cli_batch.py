@@ -8,9 +8,9 @@ from pathlib import Path
 from typing import Any
 
 from gunbu import batch, cli_args
-from gunbu.cli_show import add_library_options
+from gunbu.cli_show import add_show_shape_options, shape_options
 from gunbu.errors import InputError
-from gunbu.options import ShowOptions, check_options, parse_exports, parse_library
+from gunbu.options import ShowOptions, check_options
 from gunbu.progress import Progress
 
 
@@ -32,9 +32,7 @@ def add_batch_command(sub: Any, common: list[argparse.ArgumentParser]) -> None:
     )
     p.add_argument("--seed", type=int, default=0, help="random seed (default 0)")
     p.add_argument("--fps", type=cli_args.fps, default=30, help="animation frames per second (default 30)")
-    p.add_argument("--lights", choices=("on", "off"), default="on", help="stage lighting (default on)")
-    add_library_options(p, "auto (default, from each song's tempo and energy) or a list")
-    p.add_argument("--export", metavar="KIND[,KIND]", help="also write mmd, vrma or all for every show")
+    add_show_shape_options(p, "auto (default, from each song's tempo and energy) or a list")
     p.add_argument("--no-audio", action="store_true", help="build the shows without sound")
     p.add_argument("--stage", metavar="WxD", help="stage size in metres (default 10x8)")
     p.add_argument("--address", metavar="RAY_ADDRESS", help="an existing Ray cluster (default: a local Ray)")
@@ -43,24 +41,10 @@ def add_batch_command(sub: Any, common: list[argparse.ArgumentParser]) -> None:
 
 def batch_command(args: argparse.Namespace, progress: Progress) -> None:
     """``gunbu batch``: check the arguments, run, print the summary; Ctrl-C stops with the manifest kept."""
-    stage = cli_args.parse_stage(args.stage)
     paths = list(args.songs) + (batch.read_song_list(args.list) if args.list else [])
     if args.workers is not None and args.workers < 1:
         raise InputError(f"--workers must be at least 1, got {args.workers}")
-    library, library_dir = parse_library(args.library)
-    opts = ShowOptions(
-        dancers=args.dancers,
-        seed=args.seed,
-        fps=args.fps,
-        lights=args.lights == "on",
-        library=library,
-        library_dir=library_dir.resolve() if library_dir else None,
-        style=args.style,
-        exports=parse_exports(args.export),
-        lang=getattr(args, "lang", "en"),
-        no_audio=args.no_audio,
-        stage=stage,
-    )
+    opts = ShowOptions(**shape_options(args))
     check_options(opts)  # a bad genre, library or export is one line now rather than one per song
     try:
         made = batch.run_batch(batch.plan_songs(paths), args.out, opts, progress, args.address, args.workers)

@@ -61,8 +61,10 @@ def add_show_commands(sub: Any, common: list[argparse.ArgumentParser]) -> None:
     )
 
 
-def add_library_options(p: argparse.ArgumentParser, style_choices: str) -> None:
-    """``--library NAME|DIR`` and ``--style GENRE[,GENRE]`` (``generate``, ``demo`` and ``batch``)."""
+def add_show_shape_options(p: argparse.ArgumentParser, style_choices: str) -> None:
+    """The options that shape a show besides its dancers and seed (``generate``, ``demo``, ``batch``):
+    ``--lights``, ``--library NAME|DIR``, ``--style``, ``--export`` and ``--lang``."""
+    p.add_argument("--lights", choices=("on", "off"), default="on", help="stage lighting (default on)")
     p.add_argument(
         "--library",
         metavar="NAME|DIR",
@@ -75,19 +77,6 @@ def add_library_options(p: argparse.ArgumentParser, style_choices: str) -> None:
         metavar="GENRE[,GENRE]",
         help=f"genres of the aist moves: {style_choices}",
     )
-
-
-def _add_show_options(p: argparse.ArgumentParser) -> None:
-    p.add_argument(
-        "--dancers", type=cli_args.dancers, default=5, metavar="N", help="number of dancers, 1-64 (default 5)"
-    )
-    p.add_argument(
-        "--seed", type=cli_args.seed, default=0, help="random seed; same seed, same show (default 0)"
-    )
-    p.add_argument(
-        "--out", type=cli_args.folder, metavar="DIR", help="output folder (default out/<song name>/)"
-    )
-    p.add_argument("--fps", type=cli_args.fps, default=30, help="animation frames per second (default 30)")
     p.add_argument(
         "--export",
         metavar="KIND,…",
@@ -102,8 +91,38 @@ def _add_show_options(p: argparse.ArgumentParser) -> None:
         help="the language of the sheets and of the viewer's page (default en; the viewer also "
         "follows the browser's language)",
     )
-    p.add_argument("--lights", choices=("on", "off"), default="on", help="stage lighting (default on)")
-    add_library_options(p, f"auto (default, from tempo and energy) or any of {', '.join(GENRES)}")
+
+
+def shape_options(args: argparse.Namespace) -> dict[str, Any]:
+    """:class:`ShowOptions` fields of :func:`add_show_shape_options` and the common ones, from ``args``."""
+    library, library_dir = parse_library(args.library)
+    return {
+        "dancers": args.dancers,
+        "seed": args.seed,
+        "fps": args.fps,
+        "lights": args.lights == "on",
+        "library": library,
+        "library_dir": library_dir.resolve() if library_dir else None,
+        "style": args.style,
+        "exports": parse_exports(args.export),
+        "lang": args.lang,
+        "no_audio": args.no_audio,
+        "stage": cli_args.parse_stage(args.stage),
+    }
+
+
+def _add_show_options(p: argparse.ArgumentParser) -> None:
+    p.add_argument(
+        "--dancers", type=cli_args.dancers, default=5, metavar="N", help="number of dancers, 1-64 (default 5)"
+    )
+    p.add_argument(
+        "--seed", type=cli_args.seed, default=0, help="random seed; same seed, same show (default 0)"
+    )
+    p.add_argument(
+        "--out", type=cli_args.folder, metavar="DIR", help="output folder (default out/<song name>/)"
+    )
+    p.add_argument("--fps", type=cli_args.fps, default=30, help="animation frames per second (default 30)")
+    add_show_shape_options(p, f"auto (default, from tempo and energy) or any of {', '.join(GENRES)}")
     p.add_argument("--audio", type=Path, metavar="FILE", help="use this recording as the show's music")
     p.add_argument(
         "--audio-offset",
@@ -144,29 +163,18 @@ def generate_command(args: argparse.Namespace, progress: Progress) -> None:
     from gunbu.pipeline import generate, generate_demo
 
     characters = parse_characters(args.character, args.characters)
-    library, library_dir = parse_library(args.library)
     render = render_options(args, characters) if args.video else None
     opts = ShowOptions(
-        dancers=args.dancers,
-        seed=args.seed,
-        fps=args.fps,
-        lights=args.lights == "on",
-        library=library,
-        library_dir=library_dir,
-        style=args.style,
+        **shape_options(args),
         audio=args.audio,
         audio_offset_s=args.audio_offset,
-        no_audio=args.no_audio,
         midi=args.midi,
-        stage=cli_args.parse_stage(args.stage),
         explain=args.explain,
         force=args.force,
         replace=args.replace,
         characters=characters,
         names=tuple(n.strip() for n in args.names.split(",")) if args.names else (),
         edits=args.edits,
-        exports=parse_exports(args.export),
-        lang=args.lang,
     )
     if args.command == "demo":
         out = generate_demo(args.song, args.out, opts, progress)

@@ -267,19 +267,8 @@ def label_sections(
         for i in range(k):
             if clusters[i] == chorus:
                 labels[i] = "chorus"
-        # A chorus of two phrases (the RWC annotators' "chorus A" + "chorus B"): material that
-        # follows every repeat of the chorus, at least as loud, is part of it.
-        for c in ids:
-            if c == chorus or sum(clusters == c) < 2:
-                continue
-            at = np.flatnonzero(clusters == c)
-            follows = all(i > 0 and clusters[i - 1] == chorus for i in at)
-            loud = np.average(e_rel[at], weights=lengths[at]) >= 0.9 * np.average(
-                e_rel[clusters == chorus], weights=lengths[clusters == chorus]
-            )
-            if follows and loud and PARAMS.structure.chorus_two_phrases:
-                for unit in at:
-                    labels[unit] = "chorus"
+        if PARAMS.structure.chorus_two_phrases:
+            _chorus_second_phrase(labels, clusters, chorus, lengths, e_rel)
     if has_chorus and lead is not None:
         chorus_continues(labels, lengths, e_rel, lead)
     first_chorus = next((i for i in range(k) if labels[i] == "chorus"), k)
@@ -318,6 +307,23 @@ def label_sections(
         names[c] = name
         labels[i] = name
     return [str(lbl) for lbl in labels]
+
+
+def _chorus_second_phrase(
+    labels: list[str | None], clusters: np.ndarray, chorus: int, lengths: np.ndarray, e_rel: np.ndarray
+) -> None:
+    """A chorus of two phrases (the RWC annotators' "chorus A" + "chorus B"): material that follows
+    every repeat of the chorus, at least as loud, is part of it (``labels`` marked in place)."""
+    is_chorus = clusters == chorus
+    chorus_level = np.average(e_rel[is_chorus], weights=lengths[is_chorus])
+    for c in sorted(set(int(x) for x in clusters)):
+        if c == chorus or sum(clusters == c) < 2:
+            continue
+        at = np.flatnonzero(clusters == c)
+        follows = all(i > 0 and clusters[i - 1] == chorus for i in at)
+        if follows and np.average(e_rel[at], weights=lengths[at]) >= 0.9 * chorus_level:
+            for unit in at:
+                labels[unit] = "chorus"
 
 
 def lead_summary(lead: np.ndarray) -> tuple[float, float]:
