@@ -22,8 +22,8 @@ import gunbu.choreo.allocation as alloc
 from gunbu.errors import InputError
 from gunbu.stage import SHAPES, Formation, Stage, Transition, generate, plan_transition
 from gunbu.stage.assignment import Option
-from gunbu.stage.geometry import crossing_mask, crossing_pairs
-from gunbu.stage.paths import min_clearance, path_lengths
+from gunbu.stage.geometry import crossing_mask, crossing_pairs, polyline_crossing_pairs
+from gunbu.stage.paths import min_clearance, path_lengths, path_points
 from gunbu.stage.repair import fix_motion
 
 # Unpinned dancers keep this much room from a pinned place (two body radii and a hand's breadth).
@@ -31,6 +31,8 @@ ROOM_M = 0.8
 FEATURED_SPACING_M = 1.5
 CROSSING_PRICE_M = 1000.0  # eq. (1) never pays this to cross a pinned path when it can go round
 FEATURED_FROM_FRONT_M = 0.9
+SWINGS_M = (0.5, 1.0, 1.5, 2.0, 2.5, 3.0)  # how far a path may swing out to go round a pinned one
+SWING_SAMPLES = 33
 
 
 @dataclass(frozen=True)
@@ -135,7 +137,9 @@ def pinned_transition(
 ) -> Transition | None:
     """Eq. (1) with the pinned dancers' destinations fixed (``target[k]`` for k in ``fixed``): the free
     dancers take the free places by the least total travel; crossings are untangled among free dancers
-    only; short clearance is fixed by staggers and curves. None when a crossing or contact remains."""
+    by swaps, a crossing with a pinned dancer's path by swinging one of the two round the other
+    (:func:`_go_round`); short clearance is fixed by staggers and curves. None when a crossing or
+    contact remains."""
     n = len(here)
     free = [k for k in range(n) if k not in set(fixed)]
     assignment = np.arange(n)
@@ -148,7 +152,7 @@ def pinned_transition(
             break
         swappable = [(i, j) for i, j in pairs if i in free and j in free]
         if not swappable:
-            return None
+            break
         i, j = swappable[0]
         assignment[[i, j]] = assignment[[j, i]]
     else:
@@ -157,8 +161,15 @@ def pinned_transition(
     formation = f.with_positions(target)
     need = stage.min_clearance_m - 1e-9
     window, detour = np.tile([0.0, 1.0], (n, 1)), np.zeros((n, 2))
-    clearance, fix = min_clearance(here, end), "none"
-    if clearance < need:
+    fix = "none"
+    if len(crossing_pairs(here, end)):
+        # Only crossings with a pinned dancer's path are left: its place is fixed, not its path.
+        swung = _go_round(here, end, stage, need)
+        if swung is None:
+            return None
+        detour, fix = swung, "curved"
+    clearance = min_clearance(here, end, window, detour)
+    if clearance < need and fix == "none":
         opt = Option(formation, assignment.copy(), float(np.linalg.norm(end - here, axis=1).sum()), 0)
         repaired = fix_motion(here, opt, stage, need, stagger=True, curve=True, swap=False)
         if repaired is None:
@@ -180,6 +191,39 @@ def pinned_transition(
         window=window,
         detour_m=detour,
     )
+
+
+def _go_round(here: np.ndarray, end: np.ndarray, stage: Stage, need: float) -> np.ndarray | None:
+    """Sine-shaped swings (METHOD §3.4's curved paths) that take the paths crossing a pinned dancer's
+    round it instead: one at a time, the smallest swing of either dancer of a crossing pair that leaves
+    fewer crossing pairs (paths tested as polylines), stays on the stage and keeps ``need`` apart."""
+    n = len(here)
+    detour = np.zeros((n, 2))
+    vs = np.linspace(0.0, 1.0, SWING_SAMPLES)[:, None] * np.ones(n)
+
+    def crossings(d: np.ndarray) -> np.ndarray:
+        return polyline_crossing_pairs(np.transpose(path_points(here, end, d, vs), (1, 0, 2)))
+
+    pairs = crossings(detour)
+    while len(pairs):
+        best: np.ndarray | None = None
+        for k, size, side in ((k, m, s) for m in SWINGS_M for k in pairs[0] for s in (1.0, -1.0)):
+            way = end[k] - here[k]
+            length = float(np.linalg.norm(way))
+            if length < 1e-9:
+                continue
+            trial = detour.copy()
+            trial[k] = side * size * np.array([-way[1], way[0]]) / length
+            if not stage.contains(path_points(here, end, trial, vs).reshape(-1, 2)):
+                continue
+            left = crossings(trial)
+            if len(left) < len(pairs) and min_clearance(here, end, None, trial) >= need:
+                best, pairs = trial, left
+                break
+        if best is None:
+            return None
+        detour = best
+    return detour
 
 
 def _free_costs(here: np.ndarray, target: np.ndarray, free: list[int], fixed: list[int]) -> np.ndarray:
