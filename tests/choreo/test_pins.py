@@ -11,9 +11,12 @@ from choreo_helpers import make_music
 
 from gunbu.choreo import plan
 from gunbu.choreo.checks import check_plan
+from gunbu.choreo.pinned_formations import pinned_transition
 from gunbu.edits import Edits, edits_to_dict, parse_edits, read_edits
 from gunbu.errors import InputError
-from gunbu.stage import Stage
+from gunbu.stage import Formation, Stage
+from gunbu.stage.geometry import crossing_pairs, polyline_crossing_pairs
+from gunbu.stage.paths import min_clearance, path_points
 
 SECTIONS = [("intro", 16), ("A", 32), ("chorus", 32), ("B", 32), ("chorus", 32), ("outro", 16)]
 N = 5
@@ -266,3 +269,20 @@ def test_edits_round_trip():
 def test_names_of_dancers_past_the_group_are_refused(music, test_library):
     with pytest.raises(InputError, match="dancer 7 is named"):
         plan(music, N, test_library, Stage(), 0, edits=edits(dancers=[{"dancer": 7, "name": "Mio"}]))
+
+
+def test_a_path_crossing_a_pinned_dancers_goes_round_it(stage):
+    """The pinned dancer walks across the free one's only way: straight, the paths cross; the planner
+    swings one round the other (the pinned place held exactly, clearance kept) instead of giving up."""
+
+    here = np.array([[-2.0, 0.0], [0.0, -1.0]])
+    target = np.array([[2.0, 0.0], [0.0, 1.0]])
+    assert len(crossing_pairs(here, target)) == 1
+    tr = pinned_transition(here, target, [0], Formation("custom", "custom", target), stage)
+    assert tr is not None and tr.crossings == 0 and tr.fix == "curved"
+    assert np.allclose(tr.end, target)
+    vs = np.linspace(0.0, 1.0, 201)[:, None] * np.ones(2)
+    paths = np.transpose(path_points(tr.start, tr.end, tr.detour_m, vs), (1, 0, 2))
+    assert len(polyline_crossing_pairs(paths)) == 0
+    assert min_clearance(tr.start, tr.end, tr.window, tr.detour_m) >= stage.min_clearance_m - 1e-9
+    assert stage.contains(paths.reshape(-1, 2))
