@@ -133,3 +133,20 @@ def test_library_lists_moves_and_shapes(client: TestClient):
     assert lib["moves"] and all(not m["name"].startswith(("walk_", "jump_", "slide_")) for m in lib["moves"])
     assert {"name", "shape", "positions"} <= set(lib["shapes"][0])
     assert len(lib["shapes"][0]["positions"]) == 4
+
+
+def test_a_japanese_show_is_saved_in_japanese(tmp_path: Path):
+    from pypdf import PdfReader
+
+    song = write_demo_song("paper1", tmp_path / "paper1.mid")
+    opts = ShowOptions(dancers=3, no_audio=True, render_audio=False, lang="ja")
+    folder = generate(song, tmp_path / "show", opts)
+    session = open_session(folder, tmp_path / "edits.json")
+    assert session.lang == "ja"  # read from the page generate --lang ja wrote
+    app = TestClient(create_app(session, TOKEN), base_url=LOCAL, headers={"x-gunbu-token": TOKEN})
+    edits = {"format": "gunbu.edits/1", "dancers": [{"dancer": 1, "name": "あき"}]}
+    assert app.post("/api/save", json=edits).status_code == 200
+    assert 'data-gunbu-lang="ja"' in (folder / "show.html").read_text(encoding="utf-8")[:4096]
+    sheet = "".join(page.extract_text() for page in PdfReader(folder / "formations.pdf").pages)
+    assert "あき" in sheet and "客席" in sheet  # the audience side, in Japanese
+    assert open_session(folder, tmp_path / "edits.json", lang="en").lang == "en"  # --lang wins

@@ -46,7 +46,7 @@ def serve(args: argparse.Namespace, progress: Progress) -> None:
     from gunbu.studio.app import create_app, new_token
     from gunbu.studio.session import open_session
 
-    session = open_session(folder, args.edits, song)
+    session = open_session(folder, args.edits, song, getattr(args, "lang", None))
     token = new_token()
     sock = socket.socket(socket.AF_INET, socket.SOCK_STREAM)
     sock.setsockopt(socket.SOL_SOCKET, socket.SO_REUSEADDR, 1)

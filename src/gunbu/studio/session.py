@@ -4,6 +4,7 @@ analysed song, the move library and its network, the stage), so a re-plan is onl
 from __future__ import annotations
 
 import json
+import re
 import shutil
 import threading
 from dataclasses import dataclass, field
@@ -39,6 +40,7 @@ class Session:
     revision: int = 0  # re-plans so far
     saved_revision: int = 0  # the revision the show folder holds
     preview: tuple[int, str] | None = None  # (revision, show.html of that plan, baked but not saved)
+    lang: str = "en"  # the language of the sheets and the page it writes (generate --lang)
 
     @property
     def n_dancers(self) -> int:
@@ -108,7 +110,15 @@ class Session:
                 return
             tmp = self.folder / PREVIEW_DIR
             try:
-                write_folder(tmp, self._plan, self.library, self.show, audio_from=self.folder, sheets=False)
+                write_folder(
+                    tmp,
+                    self._plan,
+                    self.library,
+                    self.show,
+                    audio_from=self.folder,
+                    sheets=False,
+                    lang=self.lang,
+                )
                 self.preview = (self.revision, (tmp / "show.html").read_text(encoding="utf-8"))
             finally:
                 shutil.rmtree(tmp, ignore_errors=True)
@@ -122,7 +132,7 @@ class Session:
                 self.edits_path.write_text(text + "\n", encoding="utf-8")
             except OSError as exc:
                 raise InputError(f"{self.edits_path}: cannot write the edits ({exc.strerror})") from None
-            self.show = write_folder(self.folder, self._plan, self.library, show)
+            self.show = write_folder(self.folder, self._plan, self.library, show, lang=self.lang)
             self.saved_revision = self.revision
             self.preview = None
         return self.show
@@ -135,6 +145,7 @@ def write_folder(
     show: dict[str, Any],
     audio_from: Path | None = None,
     sheets: bool = True,
+    lang: str = "en",
 ) -> dict[str, Any]:
     """Bake, light and write the show of ``plan`` over ``folder``'s files, through a scratch folder
     inside it (each file replaced whole, so a failure leaves the last saved show). ``audio_from``: the
@@ -149,7 +160,7 @@ def write_folder(
         audio_path = source / audio["file"] if audio and (source / audio["file"]).is_file() else None
         if audio_path is not None:
             files["audio"] = audio_path.name
-        sheet = SheetWriter(plan, tmp / "formations.pdf", tmp / "formations.png") if sheets else None
+        sheet = SheetWriter(plan, tmp / "formations.pdf", tmp / "formations.png", lang) if sheets else None
         baked = bake(plan, library, fps=int(show["fps"]))
         lights = design_lights(plan, baked.energy_per_count, plan.seed) if show.get("lights") else []
         _write_scene(plan, baked, lights, tmp, files)
@@ -161,7 +172,7 @@ def write_folder(
         offset = float(audio["offset_s"]) if audio else 0.0
         doc = build_document(plan, baked, lights, files, audio_offset_s=offset)
         write_show_json(doc, tmp / "show.json")
-        write_viewer(tmp / "show.json", tmp / "scene.glb", audio_path, tmp / "show.html")
+        write_viewer(tmp / "show.json", tmp / "scene.glb", audio_path, tmp / "show.html", lang=lang)
         for path in sorted(tmp.rglob("*")):
             if path.is_file():
                 dest = folder / path.relative_to(tmp)
@@ -172,7 +183,20 @@ def write_folder(
         shutil.rmtree(tmp, ignore_errors=True)
 
 
-def open_session(folder: Path, edits_path: Path | None, song: Path | None = None) -> Session:
+def show_lang(page: Path) -> str:
+    """The language a show folder's page was written in (``generate --lang``; en when none)."""
+    try:
+        with open(page, encoding="utf-8") as f:
+            head = f.read(4096)
+    except OSError:
+        return "en"
+    m = re.search(r'<html [^>]*data-gunbu-lang="([a-z]+)"', head)
+    return m.group(1) if m else "en"
+
+
+def open_session(
+    folder: Path, edits_path: Path | None, song: Path | None = None, lang: str | None = None
+) -> Session:
     """The session of a show folder written by ``gunbu generate`` (and its edits file, if any). The
     song is analysed once here when given (and not a recording with a separate MIDI); else the analysis
     is show.json's, whose sections already hold the show's section pins."""
@@ -194,7 +218,9 @@ def open_session(folder: Path, edits_path: Path | None, song: Path | None = None
         from gunbu.music import analyze
 
         music = analyze(song)
-    s = Session(folder, path, show, music, library, stage, edits)
+    s = Session(
+        folder, path, show, music, library, stage, edits, lang=lang or show_lang(folder / "show.html")
+    )
     if edits.pins_planning or edits.names:
         s.replan(edits_to_dict(edits))
     return s
