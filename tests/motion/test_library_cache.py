@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import os
 import shutil
 from pathlib import Path
 
@@ -50,13 +51,19 @@ def test_editing_a_move_file_changes_the_cache_key(tmp_path: Path) -> None:
     assert lib.builtin_key(data) not in (before, edited)
 
 
-def test_a_rebuild_replaces_the_caches_of_earlier_data(cache_home: Path) -> None:
+def test_a_rebuild_keeps_only_the_most_recent_caches_of_earlier_data(cache_home: Path) -> None:
+    # Other checkouts of other versions share the cache folder (they would rebuild on every run if a
+    # build deleted theirs), so a build keeps the most recent KEEP_CACHES files, its own among them.
     cache_home.mkdir(parents=True)
-    stale = cache_home / "builtin-moves-0123456789abcdef01234567.npz"
-    stale.write_bytes(b"from an older version of the moves")
+    stale = []
+    for i in range(lib.KEEP_CACHES):
+        path = cache_home / f"builtin-moves-{i:024x}.npz"
+        path.write_bytes(b"from an older version of the moves")
+        os.utime(path, (1_000_000 + i, 1_000_000 + i))  # the first is the oldest
+        stale.append(path)
     lib._built_clips()
-    assert not stale.exists()
-    assert len(list(cache_home.glob("builtin-moves-*.npz"))) == 1
+    assert not stale[0].exists() and all(p.exists() for p in stale[1:])
+    assert len(list(cache_home.glob("builtin-moves-*.npz"))) == lib.KEEP_CACHES
 
 
 def test_a_damaged_cache_file_is_rebuilt_not_trusted(cache_home: Path) -> None:
