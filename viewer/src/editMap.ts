@@ -4,6 +4,7 @@
 import type { Show, XZ } from './show';
 import { formationAt } from './formation';
 import { clearance, snap } from './editState';
+import { t, tf } from './i18n';
 
 export interface EditMap {
   /** Draw the formation held at `count` (again only when it or the dragged dancer changed). */
@@ -69,7 +70,7 @@ export function createEditMap(
     g.fillStyle = '#d8b25a';
     g.font = '600 10px system-ui, sans-serif';
     g.textAlign = 'center';
-    g.fillText('AUDIENCE', px(0), py(d / 2) + 12);
+    g.fillText(t('audienceLabel'), px(0), py(d / 2) + 12);
     const pos = places();
     const f = formationAt(show, count);
     pos.forEach((p, i) => {
@@ -152,7 +153,10 @@ export function createEditMap(
       const key = `${f?.start_count}:${JSON.stringify(f?.positions)}`;
       if (!force && !drag && key === shownKey) return;
       shownKey = key;
-      if (!drag) readout.textContent = f ? `formation ${f.name ?? f.shape} from count ${f.start_count}${f.pin ? ` (pinned by ${f.pin})` : ''}` : '';
+      if (!drag) {
+        const pin = f?.pin ? tf('pinnedBy', { p: f.pin }) : '';
+        readout.textContent = f ? tf('formationFrom', { f: f.name ?? f.shape, c: f.start_count }) + pin : '';
+      }
       if (!drag) readout.style.color = '';
       draw();
     },

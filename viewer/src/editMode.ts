@@ -3,7 +3,7 @@
 // by eights, moves swapped, featured and unison spans, sections, names — sends it to be planned
 // again, and puts the new plan into the page in place (the music keeps playing where it was). Save
 // writes the edits file and the show folder; 3D preview bakes the new plan without saving.
-import { t } from './i18n';
+import { t, tf } from './i18n';
 import type { Show } from './show';
 import { formationAt } from './formation';
 import { countAt } from './music';
@@ -161,7 +161,9 @@ class Studio {
       this.shownEight = eight;
       const k = Number(this.p.who.value);
       const m = this.show.moves?.find((x) => x.dancer === k && x.start_count <= c && c < x.end_count);
-      this.p.current.textContent = m ? `dancer ${k} at count ${Math.floor(c)}: ${m.move} (${m.role})${m.pin ? `, pinned by ${m.pin}` : ''}` : '';
+      this.p.current.textContent = m
+        ? tf('dancerAtCount', { k, c: Math.floor(c), m: m.move, r: m.role }) + (m.pin ? tf('pinnedByComma', { p: m.pin }) : '')
+        : '';
     }
     requestAnimationFrame(() => this.tick());
   }

@@ -69,6 +69,10 @@ const EN = {
   editModeHello: 'edit mode: drag dancers, pick shapes, swap moves; every edit is planned again',
   planning: 'planning…',
   saving: 'saving…',
+  formationFrom: 'formation {f} from count {c}',
+  pinnedBy: ' (pinned by {p})',
+  dancerAtCount: 'dancer {k} at count {c}: {m} ({r})',
+  pinnedByComma: ', pinned by {p}',
 };
 
 export type Key = keyof typeof EN;
@@ -138,6 +142,10 @@ const JA: Record<Key, string> = {
   editModeHello: '編集モード: ダンサーをドラッグ、形を選ぶ、振りを替える。編集のたびに計画し直します',
   planning: '計画中…',
   saving: '保存中…',
+  formationFrom: 'フォーメーション {f}（カウント {c} から）',
+  pinnedBy: '（{p} で固定）',
+  dancerAtCount: 'ダンサー {k}・カウント {c}: {m}（{r}）',
+  pinnedByComma: '、{p} で固定',
 };
 
 /** Section labels (show.json music.sections[].label) as Japanese choreographers name them. */
@@ -172,6 +180,11 @@ export function lang(): Lang {
 
 export function t(key: Key): string {
   return (current === 'ja' ? JA : EN)[key];
+}
+
+/** ``t(key)`` with each ``{name}`` replaced by ``vars[name]``. */
+export function tf(key: Key, vars: Record<string, string | number>): string {
+  return t(key).replace(/\{(\w+)\}/g, (whole, name: string) => (name in vars ? String(vars[name]) : whole));
 }
 
 /** A section label in the page's language (unknown labels as they are). */
