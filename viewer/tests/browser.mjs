@@ -28,3 +28,15 @@ export async function launch() {
   };
   return { context, close };
 }
+
+/** The browser's first page, with every console error, page error and failed request collected
+ * into ``problems`` (the e2e suites end by asserting it stays empty). */
+export async function watchedPage(browser, problems) {
+  const page = browser.context.pages()[0] ?? (await browser.context.newPage());
+  page.on('console', (m) => {
+    if (m.type() === 'error') problems.push(`console error: ${m.text()}`);
+  });
+  page.on('pageerror', (e) => problems.push(`page error: ${e.message}`));
+  page.on('requestfailed', (r) => problems.push(`request failed: ${r.url().slice(0, 120)}`));
+  return page;
+}

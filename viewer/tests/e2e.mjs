@@ -9,7 +9,7 @@ import { execFileSync } from 'node:child_process';
 import { existsSync, mkdirSync, readFileSync } from 'node:fs';
 import { dirname, join, resolve } from 'node:path';
 import { fileURLToPath, pathToFileURL } from 'node:url';
-import { launch } from './browser.mjs';
+import { launch, watchedPage } from './browser.mjs';
 
 const here = dirname(fileURLToPath(import.meta.url));
 const viewerDir = resolve(here, '..');
@@ -71,12 +71,7 @@ before(async () => {
   show = JSON.parse(readFileSync(join(folder, 'show.json'), 'utf8'));
   mkdirSync(artifacts, { recursive: true });
   browser = await launch();
-  page = browser.context.pages()[0] ?? (await browser.context.newPage());
-  page.on('console', (m) => {
-    if (m.type() === 'error') problems.push(`console error: ${m.text()}`);
-  });
-  page.on('pageerror', (e) => problems.push(`page error: ${e.message}`));
-  page.on('requestfailed', (r) => problems.push(`request failed: ${r.url().slice(0, 120)}`));
+  page = await watchedPage(browser, problems);
   await page.goto(pathToFileURL(join(folder, 'show.html')).href);
   await page.waitForFunction(() => window.__gunbuViewer?.ready, null, { timeout: 45_000 });
 });

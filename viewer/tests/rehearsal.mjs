@@ -9,7 +9,7 @@ import { execFileSync } from 'node:child_process';
 import { existsSync, mkdirSync, readFileSync } from 'node:fs';
 import { dirname, join, resolve } from 'node:path';
 import { fileURLToPath, pathToFileURL } from 'node:url';
-import { launch } from './browser.mjs';
+import { launch, watchedPage } from './browser.mjs';
 
 const here = dirname(fileURLToPath(import.meta.url));
 const repo = resolve(here, '..', '..');
@@ -42,11 +42,7 @@ before(async () => {
   show = JSON.parse(readFileSync(join(folder, 'show.json'), 'utf8'));
   mkdirSync(artifacts, { recursive: true });
   browser = await launch();
-  page = browser.context.pages()[0] ?? (await browser.context.newPage());
-  page.on('console', (m) => {
-    if (m.type() === 'error') problems.push(`console error: ${m.text()}`);
-  });
-  page.on('pageerror', (e) => problems.push(`page error: ${e.message}`));
+  page = await watchedPage(browser, problems);
   url = pathToFileURL(join(folder, 'show.html')).href;
   await page.goto(`${url}?lang=en`);
   await page.waitForFunction(() => window.__gunbuViewer?.ready, null, { timeout: 60_000 });
