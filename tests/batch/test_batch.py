@@ -88,9 +88,12 @@ def test_ctrl_c_stops_the_batch_with_a_consistent_manifest(songs: list[Path], tm
     pytest.importorskip("ray", reason="gunbu[batch] is not installed (make setup installs it)")
     from gunbu.demo import write_demo_song
 
-    long = write_demo_song("long", tmp_path / "long.mid")
+    # Three long songs after the first, so the batch is still busy when the signal comes however
+    # slowly the machine lets this test see the first manifest entry.
+    longs = [write_demo_song("long", tmp_path / f"long{i}.mid") for i in range(3)]
     out = tmp_path / "shows"
-    cmd = [sys.executable, "-m", "gunbu.cli", "-q", "batch", str(songs[0]), str(long), str(songs[1])]
+    order = [songs[0], *longs, songs[1]]
+    cmd = [sys.executable, "-m", "gunbu.cli", "-q", "batch", *map(str, order)]
     proc = subprocess.Popen(
         cmd + ["--out", str(out), "--workers", "1", "--no-audio", "--dancers", "3"],
         stderr=subprocess.PIPE,
@@ -107,9 +110,11 @@ def test_ctrl_c_stops_the_batch_with_a_consistent_manifest(songs: list[Path], tm
     _, err = proc.communicate(timeout=120)
     assert proc.returncode == 130, err
     assert "interrupted" in err and "Traceback" not in err
-    doc = _manifest(out)
-    assert [e["out"] for e in doc["songs"]] == ["one"]  # the long song was stopped, not recorded
-    assert not list(out.glob(".*tmp-*")) and not (out / "long").exists()
+    done = [e["out"] for e in _manifest(out)["songs"]]
+    names = [p.stem for p in order]
+    assert done and done == names[: len(done)] and len(done) < len(names)  # stopped, in order
+    assert not list(out.glob(".*tmp-*"))
+    assert not any((out / n).exists() for n in names[len(done) :])  # unfinished shows left nothing
 
 
 def test_without_ray_the_command_says_what_to_install(tmp_path: Path, monkeypatch) -> None:
