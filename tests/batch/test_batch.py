@@ -99,6 +99,9 @@ def test_ctrl_c_stops_the_batch_with_a_consistent_manifest(songs: list[Path], tm
         stderr=subprocess.PIPE,
         text=True,
         env={**os.environ, "PYTHONUNBUFFERED": "1"},
+        # As in a terminal: a suite started in the background (make test &) ignores SIGINT, and a
+        # child inherits that, so the batch would never see the Ctrl-C this test sends.
+        preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL),
     )
     deadline = time.monotonic() + 240
     while time.monotonic() < deadline and proc.poll() is None:
@@ -106,17 +109,8 @@ def test_ctrl_c_stops_the_batch_with_a_consistent_manifest(songs: list[Path], tm
             break
         time.sleep(0.2)
     assert proc.poll() is None, proc.stderr.read() if proc.stderr else ""
-    # Ctrl-C, and again if the batch is still running 15 s later (as a user would press it again): a
-    # loaded machine has been seen to let the first one pass while the driver was inside Ray.
-    for _ in range(3):
-        proc.send_signal(signal.SIGINT)
-        try:
-            _, err = proc.communicate(timeout=15)
-            break
-        except subprocess.TimeoutExpired:
-            continue
-    else:
-        _, err = proc.communicate(timeout=120)
+    proc.send_signal(signal.SIGINT)
+    _, err = proc.communicate(timeout=120)
     assert proc.returncode == 130, err
     assert "interrupted" in err and "Traceback" not in err
     done = [e["out"] for e in _manifest(out)["songs"]]
