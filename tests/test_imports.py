@@ -32,3 +32,23 @@ def test_a_midi_show_without_sound_loads_no_plotting_audio_or_batch_library(tmp_
 def test_help_and_the_parser_load_no_stage(tmp_path: Path) -> None:
     loaded = _modules_after("from gunbu.cli import build_parser\nbuild_parser()", tmp_path)
     assert not {m for m in loaded if m.startswith(("numpy", "scipy", "gunbu.music", "gunbu.choreo", "ray"))}
+
+
+def test_reading_a_plan_loads_no_scipy_and_no_version_lookup(tmp_path: Path) -> None:
+    """The formation sheet's second process unpickles the plan: the classes, not the planner's scipy."""
+    code = (
+        "import pickle\n"
+        "from gunbu.choreo import plan\n"
+        "from gunbu.demo import write_demo_song\n"
+        "from gunbu.motion import Library\n"
+        "from gunbu.music import analyze\n"
+        "from gunbu.stage import Stage\n"
+        "from pathlib import Path\n"
+        "song = write_demo_song('paper1', Path('p1.mid'))\n"
+        "p = plan(analyze(song), 3, Library.vocabulary(), Stage(), 0)\n"
+        "Path('plan.pickle').write_bytes(pickle.dumps(p))\n"
+    )
+    subprocess.run([sys.executable, "-c", code], cwd=tmp_path, check=True, capture_output=True)
+    loaded = _modules_after("import pickle\npickle.loads(open('plan.pickle', 'rb').read())", tmp_path)
+    assert "gunbu.choreo.model" in loaded
+    assert not {m for m in loaded if m.startswith(("scipy", "importlib.metadata", "gunbu.choreo.planner"))}

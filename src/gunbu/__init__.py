@@ -9,14 +9,24 @@ The one object most users hold is the music analysis::
 
 from __future__ import annotations
 
-from importlib.metadata import PackageNotFoundError, version
+from typing import Any
 
 from gunbu.errors import DataError, GunbuError, InputError
 
-try:
-    __version__ = version("gunbu")
-except PackageNotFoundError:  # running from a source tree without installation
-    __version__ = "0.0.0"
+
+def __getattr__(name: str) -> Any:
+    """``__version__`` read from the installation on first use (PEP 562): importlib.metadata takes a
+    tenth of a second to load, and a process that draws a sheet or reads a plan needs no version."""
+    if name != "__version__":
+        raise AttributeError(f"module 'gunbu' has no attribute {name!r}")
+    from importlib.metadata import PackageNotFoundError, version
+
+    try:
+        value = version("gunbu")
+    except PackageNotFoundError:  # running from a source tree without installation
+        value = "0.0.0"
+    globals()["__version__"] = value
+    return value
 
 
 def analyze(path):  # noqa: ANN001, ANN201 - thin re-export, typed in gunbu.music

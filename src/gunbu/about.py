@@ -8,8 +8,6 @@ import json
 from importlib import resources
 from importlib.resources.abc import Traversable
 
-from gunbu import __version__
-
 
 def _fingerprint(files: list[Traversable]) -> str:
     """The first 8 hex digits of SHA-256 over the files' names and bytes."""
@@ -54,6 +52,8 @@ def data_versions() -> list[tuple[str, str]]:
 
 
 def version_text() -> str:
+    from gunbu import __version__
+
     lines = [f"gunbu {__version__}"]
     lines += [f"  {what:<19} {version}" for what, version in data_versions()]
     return "\n".join(lines)

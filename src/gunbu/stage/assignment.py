@@ -11,8 +11,6 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-from scipy.optimize import linear_sum_assignment
-from scipy.spatial.distance import cdist
 
 from gunbu.stage.geometry import crossing_mask, crossing_pairs
 from gunbu.stage.model import Formation, Stage
@@ -31,6 +29,9 @@ class Option:
 def assign(current: np.ndarray, f: Formation, order: int, pin: tuple[int, int] | None = None) -> Option:
     """Eq. (1)'s optimal assignment; with ``pin = (dancer, place)`` that dancer takes that place and the
     others the optimum of the rest (a choreographer's choice of who stands where, e.g. front centre)."""
+    from scipy.optimize import linear_sum_assignment  # scipy on first use (issue 16)
+    from scipy.spatial.distance import cdist
+
     cost = cdist(current, f.positions)
     if pin is None:
         rows, cols = linear_sum_assignment(cost)

@@ -15,7 +15,6 @@ pairs move mirror ways), so a symmetric formation stays symmetric wherever its c
 from __future__ import annotations
 
 import numpy as np
-from scipy.optimize import minimize
 
 from gunbu.stage.model import Formation, Stage
 from gunbu.stage.params import AUDIENCE
@@ -89,6 +88,8 @@ def _tie_broken_x(p: np.ndarray) -> np.ndarray:
 def open_windows(f: Formation, stage: Stage | None = None) -> Formation | None:
     """``f`` with nobody hidden (sideways moves only, the least in total), or None when the stage is too
     narrow for it. A formation nobody hides in is returned as it is."""
+    from scipy.optimize import minimize  # scipy on first use (issue 16)
+
     stage = stage or Stage()
     p = np.asarray(f.positions, dtype=float)
     if not hidden_mask(p, stage).any():

@@ -16,7 +16,6 @@ from importlib import resources
 from typing import Any
 
 import numpy as np
-from scipy.spatial.distance import pdist
 
 from gunbu.errors import DataError, InputError
 from gunbu.stage.lattice import SYMMETRIC_VARIANTS, all_variants, choose_sites, lattice_sites
@@ -140,6 +139,8 @@ def _fit_curve(unit: np.ndarray, stage: Stage, p: dict[str, Any]) -> np.ndarray 
     if len(pts) == 1:
         value: np.ndarray | None = pts
         return value
+    from scipy.spatial.distance import pdist  # scipy on first use (issue 16)
+
     dmin = float(pdist(pts).min())
     ext = np.abs(pts).max(axis=0)
     lim = np.array([stage.half_x_m, stage.half_z_m])

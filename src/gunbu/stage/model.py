@@ -11,8 +11,6 @@ import math
 from dataclasses import dataclass, field
 
 import numpy as np
-from scipy.spatial import cKDTree
-from scipy.spatial.distance import pdist
 
 from gunbu.errors import InputError
 from gunbu.stage.lattice import max_capacity
@@ -104,6 +102,8 @@ def _is_symmetric(positions: np.ndarray, axis: int) -> bool:
         return True
     mirrored = positions.copy()
     mirrored[:, axis] *= -1
+    from scipy.spatial import cKDTree  # scipy.spatial on first use: a plan's reader needs none
+
     d, _ = cKDTree(positions).query(mirrored, k=1)
     return bool(np.all(d < 1e-3))
 
@@ -173,6 +173,8 @@ class Formation:
         return Formation(f"{self.name}~scale({factor:.2f})", self.shape, p, self.families)
 
     def min_spacing_m(self) -> float:
+        from scipy.spatial.distance import pdist  # scipy on first use: a plan's reader needs none
+
         return float(pdist(self.positions).min()) if self.n > 1 else math.inf
 
     def __repr__(self) -> str:

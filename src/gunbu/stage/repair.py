@@ -13,8 +13,6 @@ from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
-from scipy.optimize import linear_sum_assignment
-from scipy.spatial.distance import cdist
 
 from gunbu.stage.assignment import Option, assign, uncross
 from gunbu.stage.model import Formation, Stage
@@ -181,6 +179,9 @@ class _MotionRepair:
             if k_try == 0:
                 perm = np.array([1, 0])
             else:
+                from scipy.optimize import linear_sum_assignment  # scipy on first use (issue 16)
+                from scipy.spatial.distance import cdist
+
                 _, perm = linear_sum_assignment(cdist(cur[members], self.targets[slots]) ** 2)
             if np.array_equal(perm, np.arange(len(members))):
                 continue
