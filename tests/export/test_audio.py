@@ -91,8 +91,17 @@ def test_a_clipping_or_very_quiet_render_is_rendered_again_to_the_peak_level(
     import soundfile as sf
 
     monkeypatch.setattr(audio, "STREAM_GAIN", gain)
+    runs = []
+    popen = audio.subprocess.Popen
+
+    def counted(*args, **kwargs):  # noqa: ANN002, ANN003, ANN202
+        runs.append(args)
+        return popen(*args, **kwargs)
+
+    monkeypatch.setattr(audio.subprocess, "Popen", counted)
     out = render_audio(_short_midi(tmp_path / "s.mid"), tmp_path)
     assert out is not None
+    assert len(runs) == 1  # the first render's samples are encoded again, not synthesised again
     y, _ = sf.read(str(out), dtype="float32")
     peak_dbfs = 20 * np.log10(np.abs(y).max())
     assert abs(peak_dbfs - audio.PEAK_DBFS) < 1.0  # MP3 moves the peak a little, not 18 dB

@@ -3,7 +3,8 @@
 From MIDI: FluidSynth with the best General MIDI SoundFont installed renders the song as raw float
 samples into a pipe, and LAME (the ``lameenc`` wheel) encodes them to MP3 block by block while the
 synthesiser is still playing: constant 160 kbit/s (1.2 MB a minute, under the 6 MB per 4 minutes of
-issue 8) at LAME's quality 5, about five times faster than libsndfile's MP3 encoder (issue 16).
+issue 8) at LAME's quality 7, about eight times faster than libsndfile's MP3 encoder (issue 16).
+FluidSynth renders on :data:`SYNTH_CORES` threads.
 :class:`MidiRender` does this on a background thread, so ``gunbu generate`` starts it before the
 analysis and the render overlaps everything else. MP3 plays in Chromium, Firefox and Safari.
 
@@ -11,7 +12,9 @@ Loudness: the synthesiser plays at :data:`STREAM_GAIN`, which puts the peak of G
 few dB under full scale; a song whose peak lands outside [:data:`ACCEPT_DBFS`, 0) dBFS (it would clip,
 or is very quiet) is rendered a second time with the gain that puts its peak at :data:`PEAK_DBFS`.
 FluidSynth keeps playing silence after the last note: blocks under :data:`SILENCE_DBFS` below the
-peak are held back and only :data:`TAIL_S` of them is kept at the end.
+peak are held back and only :data:`TAIL_S` of them is kept at the end. FluidSynth's float samples
+are not clipped, so the second pass re-encodes the samples of the first, kept in a temporary file,
+with the new gain: the synthesiser (most of the sound's CPU) plays each song once.
 
 Without a synthesiser or a SoundFont, or when rendering fails, the result is None with a note: the
 show is still built, silent.
@@ -23,11 +26,12 @@ import os
 import shutil
 import subprocess
 import sys
+import tempfile
 import threading
 import time
 from collections.abc import Iterator
 from pathlib import Path
-from typing import Any
+from typing import Any, BinaryIO
 
 import numpy as np
 
@@ -62,9 +66,13 @@ STREAM_GAIN = 0.3
 PEAK_DBFS = -1.0  # a second render puts the peak here
 ACCEPT_DBFS = -12.0  # a streamed render peaking between this and 0 dBFS is kept as it is
 MP3_KBPS = 160
-# LAME's speed/quality trade-off (0 best, 9 fastest): 5 is twice as fast as 2 with no audible
-# difference at 160 kbit/s on a General MIDI render; 3.3 s of CPU for 4 minutes (libsndfile: 15 s).
-MP3_QUALITY = 5
+# LAME's speed/quality trade-off (0 best, 9 fastest). 7 skips the psychoacoustic noise shaping, which
+# at 160 kbit/s on a General MIDI render is not heard: 1.7 s of CPU for RWC P004 (241 s) against 2.9 s
+# at 5 and 15 s for libsndfile's encoder (loaded machine, issue 16).
+MP3_QUALITY = 7
+# FluidSynth's rendering threads (synth.cpu-cores): two halve the synthesiser's wall time on the
+# 2-core machine of issue 16 (RWC P004: 30 s to 16 s wall under load) for a little more CPU.
+SYNTH_CORES = max(1, min(2, os.cpu_count() or 1))
 RENDER_TIMEOUT_S = 600.0
 BLOCK_FRAMES = 16384
 # FluidSynth keeps rendering silence for seconds after the last note; cut the tail below this level
@@ -198,11 +206,12 @@ class MidiRender:
             )
             return
         try:
-            peak = self._render(synth, soundfont, STREAM_GAIN)
-            if peak <= 0:
-                raise RuntimeError("the rendered song is silent")
-            if not 10 ** (ACCEPT_DBFS / 20) <= peak < 1.0 and not self._stop.is_set():
-                self._render(synth, soundfont, STREAM_GAIN * 10 ** (PEAK_DBFS / 20) / peak)
+            with tempfile.TemporaryFile(prefix="gunbu-render-") as spool:
+                peak = self._render(synth, soundfont, STREAM_GAIN, spool)
+                if peak <= 0 and not self._stop.is_set():
+                    raise RuntimeError("the rendered song is silent")
+                if not 10 ** (ACCEPT_DBFS / 20) <= peak < 1.0 and not self._stop.is_set():
+                    self._encode_again(spool, 10 ** (PEAK_DBFS / 20) / peak)
             if not self._stop.is_set():
                 self.path = self.out
         except Exception as e:  # OSError, RuntimeError, lameenc's errors: never fail the show
@@ -210,9 +219,11 @@ class MidiRender:
             if not self._stop.is_set():
                 self.notes.append(f"no sound: rendering {self.midi.name} failed: {e}; the show is silent")
 
-    def _render(self, synth: str, soundfont: Path, gain: float) -> float:
-        """One FluidSynth run at ``gain`` streamed into the MP3; returns the peak (1.0 = full scale)."""
+    def _render(self, synth: str, soundfont: Path, gain: float, spool: BinaryIO) -> float:
+        """One FluidSynth run at ``gain`` streamed into the MP3 and, as raw floats, into ``spool``;
+        returns the peak (1.0 = full scale)."""
         cmd = [synth, "-ni", "-q", "-g", f"{gain:.6f}", "-r", str(SAMPLE_RATE_HZ), "-O", "float"]
+        cmd += ["-o", f"synth.cpu-cores={SYNTH_CORES}"]
         cmd += ["-T", "raw", "-F", "-", str(soundfont), str(self.midi)]
         proc = subprocess.Popen(cmd, stdin=subprocess.DEVNULL, stdout=subprocess.PIPE, stderr=subprocess.PIPE)
         self._proc = proc
@@ -227,6 +238,7 @@ class MidiRender:
                     proc.kill()
                     break
                 cutter.add(block)
+                spool.write(block.tobytes())
                 n += len(block)
         finally:
             timer.cancel()
@@ -240,6 +252,19 @@ class MidiRender:
             why = lines[-1] if lines else f"exit status {code}"
             raise RuntimeError(f"fluidsynth failed ({why})" if code >= 0 else "fluidsynth was stopped")
         return cutter.peak
+
+    def _encode_again(self, spool: BinaryIO, gain: float) -> None:
+        """The MP3 encoded again from the first render's samples at ``gain`` (FluidSynth's floats are
+        not clipped: the same samples a second render at the new gain gives, without playing it)."""
+        spool.seek(0)
+        cutter = _TailCutter(Mp3Writer(self.out, SAMPLE_RATE_HZ, CHANNELS), SAMPLE_RATE_HZ, gain)
+        try:
+            for block in _float_blocks(spool, CHANNELS):
+                if self._stop.is_set():
+                    break
+                cutter.add(block)
+        finally:
+            cutter.finish()
 
 
 def _float_blocks(stream: Any, channels: int) -> Iterator[np.ndarray]:
