@@ -3,11 +3,13 @@
 from __future__ import annotations
 
 import shutil
+import sys
 from pathlib import Path
 
 import pytest
 
 from gunbu.export import audio, render_audio
+from gunbu.options import ShowOptions
 
 # Issue 8: at most 6 MB for 4 minutes of music.
 BYTES_PER_SECOND_BUDGET = 6_000_000 / 240.0
@@ -133,3 +135,23 @@ def test_only_a_midi_song_with_sound_starts_a_render(tmp_path: Path) -> None:
     assert audio.start_render(song, tmp_path, ShowOptions(no_audio=True)) is None
     assert audio.start_render(song, tmp_path, ShowOptions(render_audio=False)) is None
     assert audio.start_render(tmp_path / "song.wav", tmp_path, ShowOptions()) is None
+
+
+def test_the_show_s_render_runs_in_a_second_process_and_a_cancel_stops_it(tmp_path: Path) -> None:
+    """start_render's render (LAME holds the interpreter lock: not on a thread of the show's process)."""
+    _needs_synth()
+    import soundfile as sf
+
+    song = _short_midi(tmp_path / "s.mid", seconds=6.0)
+    job = audio.start_render(song, tmp_path, ShowOptions())
+    assert job is not None and job.own_process
+    out = job.result()
+    assert out == tmp_path / "audio.mp3" and 6.0 < sf.info(str(out)).duration < 8.0
+    assert job._proc is not None and job._proc.args[0] == sys.executable
+
+    (tmp_path / "l").mkdir()
+    long = audio.start_render(_short_midi(tmp_path / "l.mid", seconds=120.0), tmp_path / "l", ShowOptions())
+    assert long is not None
+    long.cancel()
+    assert not long._thread.is_alive() and long.result() is None
+    assert long._proc is None or long._proc.poll() is not None

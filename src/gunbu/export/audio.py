@@ -24,6 +24,7 @@ from __future__ import annotations
 
 import os
 import shutil
+import signal
 import subprocess
 import sys
 import tempfile
@@ -58,7 +59,10 @@ SOUNDFONT_NAMES = (
     "default-GM.sf2",
     "TimGM6mb.sf2",
 )
-SAMPLE_RATE_HZ = 44100
+# 32 kHz: FluidSynth's CPU scales with the sample rate (RWC P004: 10.0 s at 32 kHz against 14.1 s at
+# 44.1 kHz, loaded machine), and so does LAME's; 32 kHz MP3 keeps everything up to 16 kHz, which holds
+# what the General MIDI SoundFonts' samples carry, and plays in every browser (issue 16).
+SAMPLE_RATE_HZ = 32000
 CHANNELS = 2
 # FluidSynth's master gain for the first (streamed) render: RWC-MDB-P-2001 No. 4 peaks between -4.3
 # and -0.5 dBFS with it on TimGM6mb (runs differ), the demo songs lower.
@@ -158,12 +162,19 @@ class _TailCutter:
 class MidiRender:
     """``midi`` rendered to ``out`` (an MP3) on a background thread; :meth:`result` waits for it.
 
+    ``own_process``: the thread runs the render in a second Python process (:func:`child_main`):
+    LAME holds the interpreter lock while it encodes, so on a thread of the show's process its 1.7 s
+    of CPU (4 minutes of sound) would wait for, and hold up, the stages (issue 16).
+
     Never raises for a missing synthesiser or SoundFont, or a failed render: :meth:`result` gives
     None and notes why, and the show builds without sound.
     """
 
-    def __init__(self, midi: Path, out: Path, timeout_s: float = RENDER_TIMEOUT_S) -> None:
+    def __init__(
+        self, midi: Path, out: Path, timeout_s: float = RENDER_TIMEOUT_S, own_process: bool = False
+    ) -> None:
         self.midi, self.out, self.timeout_s = Path(midi), Path(out), timeout_s
+        self.own_process = own_process
         self.notes: list[str] = []
         self.path: Path | None = None
         self._stop = threading.Event()
@@ -184,15 +195,41 @@ class MidiRender:
         while self._thread.is_alive() and time.monotonic() < deadline:
             proc = self._proc  # the thread may start FluidSynth after the first look
             if proc is not None and proc.poll() is None:
-                proc.kill()
+                _kill(proc)
             self._thread.join(timeout=0.1)
         proc = self._proc
         if proc is not None and proc.poll() is None:
-            proc.kill()
+            _kill(proc)
             proc.wait(timeout=10)
         self.out.unlink(missing_ok=True)
 
     def _run(self) -> None:
+        if self.own_process:
+            try:
+                return self._run_child()
+            except OSError:  # no second process here (a restricted sandbox): render on this thread
+                pass
+        self._run_here()
+
+    def _run_child(self) -> None:
+        """The render in a second process, its own session (a cancel stops FluidSynth with it)."""
+        code = "import sys; from gunbu.export.audio import child_main; sys.exit(child_main(sys.argv[1:]))"
+        cmd = [sys.executable, "-c", code, str(self.midi), str(self.out), repr(self.timeout_s)]
+        proc = subprocess.Popen(
+            cmd, stdin=subprocess.DEVNULL, stdout=subprocess.PIPE, stderr=subprocess.DEVNULL,
+            start_new_session=True,
+        )  # fmt: skip
+        self._proc = proc
+        out, _ = proc.communicate()
+        if self._stop.is_set():
+            return
+        self.notes += [line for line in out.decode("utf-8", "replace").splitlines() if line.strip()]
+        if proc.returncode == 0 and self.out.is_file():
+            self.path = self.out
+        elif not self.notes:
+            self.notes.append(f"no sound: rendering {self.midi.name} failed; the show is silent")
+
+    def _run_here(self) -> None:
         synth, soundfont = find_synthesizer(), find_soundfont()
         if synth is None:
             self.notes.append(
@@ -283,11 +320,32 @@ def _float_blocks(stream: Any, channels: int) -> Iterator[np.ndarray]:
 
 
 def start_render(song: Path, folder: Path, opts: ShowOptions) -> MidiRender | None:
-    """The MIDI song's render into ``folder/audio.mp3`` started on a background thread (issue 16: it
+    """The MIDI song's render into ``folder/audio.mp3`` started in a second process (issue 16: it
     overlaps the analysis and the plan), or None when the show's sound is not rendered from MIDI."""
     if opts.no_audio or opts.audio is not None or is_audio(song) or not opts.render_audio:
         return None
-    return MidiRender(song, folder / "audio.mp3")
+    return MidiRender(song, folder / "audio.mp3", own_process=True)
+
+
+def child_main(argv: list[str]) -> int:
+    """The render process of :meth:`MidiRender._run_child`: ``MIDI OUT TIMEOUT_S``; the notes on
+    stdout, exit status 0 when ``OUT`` was written."""
+    midi, out, timeout_s = argv
+    render = MidiRender(Path(midi), Path(out), float(timeout_s))
+    path = render.result()
+    sys.stdout.write("".join(f"{text}\n" for text in render.notes))
+    return 0 if path is not None else 1
+
+
+def _kill(proc: subprocess.Popen[bytes]) -> None:
+    """Stop ``proc`` and, when it leads its own session (the render process), FluidSynth with it."""
+    try:
+        if hasattr(os, "killpg") and os.getpgid(proc.pid) == proc.pid:
+            os.killpg(proc.pid, signal.SIGKILL)
+            return
+    except OSError:  # gone already
+        return
+    proc.kill()
 
 
 def render_audio(midi_path: str | Path, out_dir: str | Path, progress: Progress | None = None) -> Path | None:
