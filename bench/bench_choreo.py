@@ -14,12 +14,14 @@ from pathlib import Path
 
 REPO = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(REPO / "src"))
+sys.path.insert(0, str(REPO / "bench"))
 
 from gunbu.choreo import plan  # noqa: E402
 from gunbu.choreo.checks import check_plan  # noqa: E402
 from gunbu.motion import Library  # noqa: E402
 from gunbu.music import analyze  # noqa: E402
 from gunbu.stage import Stage  # noqa: E402
+from summary import Budget  # noqa: E402
 
 RWC = REPO.parent / "shared" / "data" / "music" / "rwc_pop_dev"
 DANCERS = (3, 5, 7, 12)
@@ -59,8 +61,7 @@ def main() -> int:
     ap = argparse.ArgumentParser()
     ap.add_argument("--songs", type=int, default=50, help="how many RWC dev songs to check (default all 50)")
     args = ap.parse_args()
-    budget = float(os.environ.get("GUNBU_BENCH_BUDGET_S", "600"))
-    t_start = time.perf_counter()
+    budget = Budget()  # make bench's share: a song starts only while one as long as the longest fits
     out = [
         "## Choreography",
         "",
@@ -79,8 +80,9 @@ def main() -> int:
     plan(music, 7, library, Stage(), 0)  # warm the move network (built once per library)
     t7, c7 = best_of(lambda: plan(music, 7, library, Stage(), 0))
     big = Stage(width_m=16.0, depth_m=12.0)
-    t64, c64 = best_of(lambda: plan(music, 64, library, big, 0), repeats=3)
-    t64s, c64s = best_of(lambda: plan(music, 64, library, Stage(), 0), repeats=2)
+    short = budget.seconds > 0  # under make bench's budget one run of each 64-dancer plan
+    t64, c64 = best_of(lambda: plan(music, 64, library, big, 0), repeats=1 if short else 3)
+    t64s, c64s = best_of(lambda: plan(music, 64, library, Stage(), 0), repeats=1 if short else 2)
 
     def row(n: int, stage: str, wall: float, cpu: float, target: float) -> str:
         return (
@@ -129,8 +131,8 @@ def main() -> int:
     failures: list[str] = []
     done = 0
     for f in files:
-        if time.perf_counter() - t_start > 0.85 * budget:
-            log(f"stopping early to stay within the {budget:.0f} s budget")
+        if not budget.fits():
+            log(f"stopping early to stay within the {budget.seconds:.0f} s budget")
             break
         music = analyze(f)
         for n in DANCERS:
@@ -182,6 +184,7 @@ def main() -> int:
                     f"{f.stem} n={n}: crossings {c['crossings']}, clearance {c['min_clearance_m']:.3f} m"
                 )
         done += 1
+        budget.done()
         log(f"{f.stem} done ({done}/{len(files)})")
 
     out += [
@@ -212,6 +215,7 @@ def main() -> int:
     else:
         out.append("Every plan met every target.")
     out.append("")
+    out.append(budget.note(done, len(files), "songs", "bench/bench_choreo.py"))
     print("\n".join(out))
     return 0
 

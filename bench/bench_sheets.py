@@ -39,7 +39,9 @@ def main() -> int:
     rows = []
     with tempfile.TemporaryDirectory() as tmp:
         folder = Path(tmp)
-        write_count_sheets(plan, folder)  # fonts and matplotlib loaded: not timed
+        # matplotlib and the fonts loaded by a formation sheet, not timed (a warm-up with the count
+        # sheets themselves cost as much as the measurement, ~20 s of make bench's budget)
+        write_formation_sheet(plan, folder / "warm.pdf", folder / "warm.png")
         for label, run in (
             ("count sheets (7 files + counts.pdf)", lambda: write_count_sheets(plan, folder)),
             (

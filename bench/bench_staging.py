@@ -37,7 +37,7 @@ REPO = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(REPO / "src"))
 sys.path.insert(0, str(REPO / "bench"))
 
-from summary import add_budget_option, finite_mean  # noqa: E402
+from summary import Budget, add_budget_option, finite_mean  # noqa: E402
 
 RWC = REPO.parent / "shared" / "data" / "music" / "rwc_pop_dev"
 DANCERS = (5, 7, 12)
@@ -210,20 +210,23 @@ def main(argv: list[str] | None = None) -> int:
         return 0
     songs = sorted((RWC / "midi").glob("*.mid"))[:: max(1, args.every)][: max(1, args.songs)]
     t0 = time.perf_counter()
-    deadline = t0 + args.budget_s if args.budget_s > 0 else math.inf
+    budget = Budget(args.budget_s)  # a song is started only while one more as long as the longest fits
+    longest, started = 0.0, {}
     rows = _kept_rows(args.rows, {s.stem for s in songs})
     todo = [s for s in songs if s.stem not in {r["song"] for r in rows}]
     with ProcessPoolExecutor(max_workers=max(1, args.jobs)) as pool:
         pending: dict = {}
         while todo or pending:
-            while todo and len(pending) < max(1, args.jobs) and time.perf_counter() < deadline:
+            while todo and len(pending) < max(1, args.jobs) and budget.fits(1.25 * longest):
                 s = todo.pop(0)
-                pending[pool.submit(measure_song, s, args.seed, args.library)] = s
+                fut = pool.submit(measure_song, s, args.seed, args.library)
+                pending[fut], started[fut] = s, time.perf_counter()
             if not pending:
                 break
             done, _ = wait(list(pending), return_when=FIRST_COMPLETED)
             for f in done:
                 s = pending.pop(f)
+                longest = max(longest, time.perf_counter() - started.pop(f))
                 try:
                     r = f.result()
                 except Exception as exc:  # noqa: BLE001 - a benchmark reports failures instead of stopping
@@ -237,6 +240,7 @@ def main(argv: list[str] | None = None) -> int:
     rows.sort(key=lambda r: r["song"])
     if rows:
         print(section(rows, time.perf_counter() - t0, args.library))
+        print(budget.note(len(rows), len(songs), "songs", "bench/bench_staging.py --jobs 2"))
     return 0
 
 

@@ -158,17 +158,20 @@ def page_load(folder: Path) -> str:
         proc.wait(timeout=30)
 
 
-def random_pins(n_songs: int, budget_s: float) -> list[str]:
+def random_pins(n_songs: int) -> list[str]:
     import numpy as np
     from choreo_helpers import random_edits
+    from summary import Budget
+
+    budget = Budget()  # make bench's share, counted from the start of the process
 
     library = Library.load_builtin()
     moves = [m for m in library.names() if library.counts_of(m) == 2 and not library.tags_of(m).travels]
-    t0 = time.perf_counter()
     done = kept = errors = 0
     worst = float("inf")
-    for f in sorted((RWC / "midi").glob("*.mid"))[:n_songs]:
-        if time.perf_counter() - t0 > budget_s:
+    files = sorted((RWC / "midi").glob("*.mid"))[:n_songs]
+    for f in files:
+        if not budget.fits():
             break
         music = analyze(f)
         p0 = plan(music, 7, library, Stage(), 0)
@@ -180,6 +183,7 @@ def random_pins(n_songs: int, budget_s: float) -> list[str]:
             errors += 1
             log(f"bench_studio: {f.stem}: {exc}")
             continue
+        budget.done()
         c = check_plan(p)
         worst = min(worst, c["min_clearance_m"])
         kept += (
@@ -191,7 +195,9 @@ def random_pins(n_songs: int, budget_s: float) -> list[str]:
     return [
         f"Random valid pins (a shape, a dragged dancer, a move, a featured and a unison span, sections) on {done} "
         f"RWC dev songs, 7 dancers: every guarantee kept on {kept} of {done} (refused as conflicting: {errors}); "
-        f"least clearance {worst:.2f} m."
+        f"least clearance {worst:.2f} m.",
+        "",
+        budget.note(done, len(files), "songs", "bench/bench_studio.py"),
     ]
 
 
@@ -219,7 +225,7 @@ def main() -> int:
     if not args.no_browser:
         out += [page_load(REPO / "out" / "bench-studio-7"), ""]
     if RWC.is_dir():
-        out += random_pins(args.songs, float(os.environ.get("GUNBU_BENCH_BUDGET_S", "240")))
+        out += random_pins(args.songs)
     print("\n".join(out))
     return 0
 

@@ -9,6 +9,7 @@ from __future__ import annotations
 import argparse
 import math
 import os
+import time
 from collections.abc import Iterable
 
 import numpy as np
@@ -29,3 +30,49 @@ def add_budget_option(ap: argparse.ArgumentParser, help: str) -> None:
         default=float(os.environ.get("GUNBU_BENCH_BUDGET_S", 0) or 0),
         help=help,
     )
+
+
+_STARTED = time.perf_counter()  # the collector's clock starts with the process; this is close to it
+
+
+class Budget:
+    """The share of ``make bench``'s time this script may take (``GUNBU_BENCH_BUDGET_S``, 0 = none),
+    so that a sweep stops *before* the collector stops it and still prints its section.
+
+    ``fits()`` says whether one more item (a song, a run) still fits: the time used since the process
+    started plus the longest item so far (``done()`` records each), with a margin for the summary.
+    ``note()`` is the sentence a section carries when the sweep was cut short.
+    """
+
+    def __init__(self, seconds: float | None = None, margin_s: float = 8.0) -> None:
+        env = float(os.environ.get("GUNBU_BENCH_BUDGET_S", 0) or 0)
+        self.seconds = env if seconds is None else float(seconds)
+        self.margin_s = margin_s
+        self.longest_s = 0.0
+        self._item_t0 = time.perf_counter()
+
+    def used_s(self) -> float:
+        return time.perf_counter() - _STARTED
+
+    def fits(self, next_s: float | None = None) -> bool:
+        """Whether an item as long as ``next_s`` (default: the longest so far, ×1.25) still fits."""
+        self._item_t0 = time.perf_counter()
+        if self.seconds <= 0:
+            return True
+        need = 1.25 * self.longest_s if next_s is None else next_s
+        return self.used_s() + need + self.margin_s < self.seconds
+
+    def done(self) -> float:
+        """Record the item started at the last ``fits()``; return its seconds."""
+        took = time.perf_counter() - self._item_t0
+        self.longest_s = max(self.longest_s, took)
+        return took
+
+    def note(self, done: int, total: int, unit: str, command: str) -> str:
+        """'' when every item was measured, else the sentence saying how many and how to get them all."""
+        if done >= total:
+            return ""
+        return (
+            f"_Measured {done} of {total} {unit} within this script's share of `make bench` "
+            f"({self.seconds:.0f} s); `{command}` alone measures all of them._"
+        )
