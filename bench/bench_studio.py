@@ -161,6 +161,7 @@ def page_load(folder: Path) -> str:
 def random_pins(n_songs: int) -> list[str]:
     import numpy as np
     from choreo_helpers import random_edits
+
     from summary import Budget
 
     budget = Budget()  # make bench's share, counted from the start of the process
