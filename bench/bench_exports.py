@@ -13,6 +13,7 @@ Progress goes to stderr, the section to stdout.
 
 from __future__ import annotations
 
+import os
 import sys
 import tempfile
 import time
@@ -40,8 +41,9 @@ def timed(fn, *args):  # noqa: ANN001, ANN201
     return out, time.perf_counter() - w0, time.process_time() - c0
 
 
-def round_trip_cm(baked, folder: Path) -> str:  # noqa: ANN001
-    """Largest distance (cm) of hips, wrists and ankles posed from each VMD from the baked joints."""
+def round_trip_cm(baked, folder: Path, n_dancers: int) -> str:  # noqa: ANN001
+    """Largest distance (cm) of hips, wrists and ankles posed from the first ``n_dancers`` VMD files
+    from the baked joints."""
     try:
         import mmd_model
     except ImportError:
@@ -51,14 +53,15 @@ def round_trip_cm(baked, folder: Path) -> str:  # noqa: ANN001
     pairs = {"下半身": "hips", "左手首": "leftHand", "右手首": "rightHand", "左足首": "leftFoot"}
     pairs |= {"右足首": "rightFoot", "左足ＩＫ": "leftFoot", "右足ＩＫ": "rightFoot"}
     worst = 0.0
-    for k in range(baked.n_dancers):
+    for k in range(n_dancers):
         got = mmd_model.pose(folder / f"{k + 1:02d}.vmd", baked.n_frames)
         want = SKELETON.fk(baked.root_pos[k], baked.rotations[k])
         for bone, joint in pairs.items():
             worst = max(
                 worst, float(np.linalg.norm(got[bone] - want[:, SKELETON.index(joint)], axis=1).max())
             )
-    return f"{worst * 100:.2f} cm (target ≤ {TARGET_CM:g} cm)"
+    some = "" if n_dancers == baked.n_dancers else f" ({n_dancers} of the {baked.n_dancers} dancers)"
+    return f"{worst * 100:.2f} cm{some} (target ≤ {TARGET_CM:g} cm)"
 
 
 def planned_show(tmp: Path):  # noqa: ANN201
@@ -135,7 +138,9 @@ def main() -> int:
         gltf, _ = build_gltf(baked, plan, lights)
         n_cams = len(gltf.cameras)
         log("posing the VMD files on the test model …")
-        error = round_trip_cm(baked, tmp / "dancers")
+        # posing takes ~5 s a dancer: within make bench's budget two dancers are posed, alone all
+        budgeted = float(os.environ.get("GUNBU_BENCH_BUDGET_S", 0) or 0) > 0
+        error = round_trip_cm(baked, tmp / "dancers", min(2, N_DANCERS) if budgeted else N_DANCERS)
         size = {
             "dancers/*.vmd (7 dancers)": f"{sum(vmd_sizes):.1f} MB ({min(vmd_sizes):.2f}–{max(vmd_sizes):.2f} MB each)",
             "dancers/*.vrma (7 dancers)": f"{sum(vrma_sizes):.1f} MB ({min(vrma_sizes):.2f}–{max(vrma_sizes):.2f} MB each)",
