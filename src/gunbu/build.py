@@ -7,6 +7,7 @@ import os
 import pickle
 import tempfile
 from pathlib import Path
+from typing import Any
 
 from gunbu.choreo import Plan
 from gunbu.choreo import plan as make_plan
@@ -160,7 +161,9 @@ def _build(
     counted = ", the count sheets" if counts is not None else ""
     progress.step(f"wrote formations.pdf{counted}, the lighting cue list and the QLC+ workspace")
 
-    doc = build_document(plan, baked, lights, files, audio_offset_s=opts.audio_offset_s)
+    doc = build_document(
+        plan, baked, lights, files, audio_offset_s=opts.audio_offset_s, options=show_options_entry(opts, plan)
+    )
     # The baked show's arrays (0.8 GB for 64 dancers over 20 minutes) are not needed past here:
     # freed before the viewer holds the scene and its base64 text (issue 17).
     del baked
@@ -206,6 +209,18 @@ def _audio(song: Path, folder: Path, opts: ShowOptions) -> Path | None:
     if is_audio(song):
         return recording_for_viewer(song, folder)
     return None
+
+
+def show_options_entry(opts: ShowOptions, plan: Plan) -> dict[str, Any]:
+    """show.json's ``options``: the library, style, extra exports and language the show was made with."""
+    return {
+        "library": opts.library,
+        "moves_dir": str(opts.library_dir) if opts.library_dir is not None else None,
+        "style": opts.style,
+        "genres": list(plan.style),
+        "exports": sorted(opts.exports),
+        "lang": opts.lang,
+    }
 
 
 def _write_scene(

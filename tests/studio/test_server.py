@@ -150,3 +150,56 @@ def test_a_japanese_show_is_saved_in_japanese(tmp_path: Path):
     sheet = "".join(page.extract_text() for page in PdfReader(folder / "formations.pdf").pages)
     assert "あき" in sheet and "客席" in sheet  # the audience side, in Japanese
     assert open_session(folder, tmp_path / "edits.json", lang="en").lang == "en"  # --lang wins
+
+
+def _moved_first_dancer(show: dict) -> dict:
+    f = show["formations"][1]
+    x, z = f["positions"][0]
+    pin = {
+        "start_count": f["start_count"],
+        "shape": f["name"],
+        "positions": [{"dancer": 1, "x": x + 0.5, "z": z}],
+    }
+    return {"format": "gunbu.edits/1", "formations": [pin]}
+
+
+def test_a_re_plan_dances_the_shows_library_and_style_and_save_rewrites_its_exports(tmp_path: Path):
+    """show.json's options carry --library, --style and --export: the studio re-plans with the same
+    moves and writes the VMD files and the QLC+ workspace again (none is left from the old plan)."""
+    from gunbu.motion import Library
+
+    song = write_demo_song("paper2", tmp_path / "paper2.mid")
+    opts = ShowOptions(dancers=3, no_audio=True, render_audio=False, style="lock", exports=("mmd",))
+    folder = generate(song, tmp_path / "show", opts)
+    show = read_show_json(folder / "show.json")
+    assert show["options"]["style"] == "lock" and show["options"]["genres"] == ["lock"]
+    session = open_session(folder, tmp_path / "edits.json")
+    assert session.style == "lock" and session.exports == ("mmd",)
+    before = {p: (folder / p).read_bytes() for p in ("dancers/01.vmd", "lights.qxw", "show.json")}
+    app = TestClient(create_app(session, TOKEN), base_url=LOCAL, headers={"x-gunbu-token": TOKEN})
+    edits = _moved_first_dancer(show)
+    r = app.post("/api/replan", json=edits)
+    assert r.status_code == 200, r.text
+    assert session._plan.style == ("lock",)  # not the genres --style auto would choose
+    assert app.post("/api/save", json=edits).status_code == 200
+    for p, old in before.items():
+        assert (folder / p).read_bytes() != old, f"{p} was not written again"
+    assert read_show_json(folder / "show.json")["options"] == show["options"]
+
+    keyframed = generate(
+        song, tmp_path / "kf", ShowOptions(dancers=3, no_audio=True, render_audio=False, library="keyframed")
+    )
+    kf = open_session(keyframed, tmp_path / "kf-edits.json")
+    assert set(kf.library.names()) == set(Library.vocabulary("keyframed").names())
+
+
+def test_a_show_whose_moves_folder_is_gone_is_one_clear_error(folder: Path, tmp_path: Path):
+    from gunbu.errors import InputError
+
+    copy = tmp_path / "show"
+    copy.mkdir()
+    doc = read_show_json(folder / "show.json")
+    doc["options"]["moves_dir"] = str(tmp_path / "gone")
+    (copy / "show.json").write_text(json.dumps(doc))
+    with pytest.raises(InputError, match="gone.*not there any more"):
+        open_session(copy, None)

@@ -97,9 +97,16 @@ def _transition_paths(transition: Transition, counts: int) -> list[list[list[flo
 
 
 def build_document(
-    plan: Plan, baked: BakedShow, lights: list[LightTrack], files: dict[str, str], audio_offset_s: float = 0.0
+    plan: Plan,
+    baked: BakedShow,
+    lights: list[LightTrack],
+    files: dict[str, str],
+    audio_offset_s: float = 0.0,
+    options: dict[str, Any] | None = None,
 ) -> dict[str, Any]:
-    """The ``gunbu.show/1`` dict of a plan, its baked animation and its light tracks."""
+    """The ``gunbu.show/1`` dict of a plan, its baked animation and its light tracks; ``options``:
+    what shaped the show beyond the plan (:func:`gunbu.build.show_options_entry`), so the studio
+    re-plans and saves it the same way."""
     music = plan.music
     stage = plan.stage
     return {
@@ -138,6 +145,7 @@ def build_document(
         "lights": [_light_entry(t) for t in lights],
         "audio": ({"file": files["audio"], "offset_s": float(audio_offset_s)} if "audio" in files else None),
         "files": dict(sorted(files.items())),
+        **({"options": options} if options is not None else {}),
     }
 
 

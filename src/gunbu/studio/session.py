@@ -17,6 +17,7 @@ from gunbu.edits import Edits, edits_to_dict, parse_edits, read_edits
 from gunbu.errors import InputError
 from gunbu.export import write_viewer
 from gunbu.lighting import design_lights, export_cues
+from gunbu.lighting.qxw import export_qxw
 from gunbu.motion import Library
 from gunbu.music.model import MusicAnalysis
 from gunbu.show import bake, build_document, write_show_json
@@ -41,6 +42,8 @@ class Session:
     saved_revision: int = 0  # the revision the show folder holds
     preview: tuple[int, str] | None = None  # (revision, show.html of that plan, baked but not saved)
     lang: str = "en"  # the language of the sheets and the page it writes (generate --lang)
+    style: str = "auto"  # the show's --style (show.json options), danced again by every re-plan
+    exports: tuple[str, ...] = ()  # the show's --export files, written again on save
 
     @property
     def n_dancers(self) -> int:
@@ -85,7 +88,9 @@ class Session:
         """The show planned again around the pins of ``doc`` (InputError naming a bad field or pin)."""
         edits = parse_edits(doc, "edits")
         with self.lock:
-            p = plan(self.music, self.n_dancers, self.library, self.stage, self.seed, edits=edits)
+            p = plan(
+                self.music, self.n_dancers, self.library, self.stage, self.seed, style=self.style, edits=edits
+            )
             self.show = replanned_document(self.show, p)
             self.edits = edits
             self._plan = p
@@ -132,7 +137,9 @@ class Session:
                 self.edits_path.write_text(text + "\n", encoding="utf-8")
             except OSError as exc:
                 raise InputError(f"{self.edits_path}: cannot write the edits ({exc.strerror})") from None
-            self.show = write_folder(self.folder, self._plan, self.library, show, lang=self.lang)
+            self.show = write_folder(
+                self.folder, self._plan, self.library, show, lang=self.lang, exports=self.exports
+            )
             self.saved_revision = self.revision
             self.preview = None
         return self.show
@@ -146,10 +153,13 @@ def write_folder(
     audio_from: Path | None = None,
     sheets: bool = True,
     lang: str = "en",
+    exports: tuple[str, ...] = (),
 ) -> dict[str, Any]:
     """Bake, light and write the show of ``plan`` over ``folder``'s files, through a scratch folder
     inside it (each file replaced whole, so a failure leaves the last saved show). ``audio_from``: the
-    folder holding the show's audio (default ``folder``); ``sheets=False`` skips formations.pdf/png."""
+    folder holding the show's audio (default ``folder``); ``sheets=False`` skips the sheets (a
+    preview). Every file generate wrote is written again — the QLC+ workspace and the ``exports``
+    (``--export``: VMD, VRMA, count sheets) too — so none is left from the plan before."""
     tmp = folder / SAVE_DIR
     shutil.rmtree(tmp, ignore_errors=True)
     tmp.mkdir(parents=True)
@@ -160,17 +170,26 @@ def write_folder(
         audio_path = source / audio["file"] if audio and (source / audio["file"]).is_file() else None
         if audio_path is not None:
             files["audio"] = audio_path.name
-        sheet = SheetWriter(plan, tmp / "formations.pdf", tmp / "formations.png", lang) if sheets else None
+        counts = tmp if sheets and "counts" in exports else None
+        sheet = (
+            SheetWriter(plan, tmp / "formations.pdf", tmp / "formations.png", lang, counts)
+            if sheets
+            else None
+        )
         baked = bake(plan, library, fps=int(show["fps"]))
         lights = design_lights(plan, baked.energy_per_count, plan.seed) if show.get("lights") else []
-        _write_scene(plan, baked, lights, tmp, files)
+        _write_scene(plan, baked, lights, tmp, files, exports if sheets else ())
         if sheet is not None:
             sheet.finish()
             files["formations"] = "formations.pdf"
+            if counts is not None:
+                files["counts"] = "counts.pdf"
         if lights:
             files["lights"] = export_cues(lights, tmp).name
+            if sheets:
+                files["lights_qlc"] = export_qxw(lights, tmp, plan.music.duration_s).name
         offset = float(audio["offset_s"]) if audio else 0.0
-        doc = build_document(plan, baked, lights, files, audio_offset_s=offset)
+        doc = build_document(plan, baked, lights, files, audio_offset_s=offset, options=show.get("options"))
         write_show_json(doc, tmp / "show.json")
         write_viewer(tmp / "show.json", tmp / "scene.glb", audio_path, tmp / "show.html", lang=lang)
         for path in sorted(tmp.rglob("*")):
@@ -211,7 +230,8 @@ def open_session(
         min_spacing_m=float(st["min_spacing_m"]),
         body_radius_m=float(st["body_radius_m"]),
     )
-    library = Library.vocabulary()  # what generate dances by default (aist, style auto)
+    opts = show.get("options") or {}  # absent in shows of Gunbu before 0.x: generate's defaults
+    library = _show_library(opts, folder)
     library.move_graph()  # built once here, not on the first re-plan
     music = MusicAnalysis.from_dict(show["music"])
     if song is not None:
@@ -219,8 +239,33 @@ def open_session(
 
         music = analyze(song)
     s = Session(
-        folder, path, show, music, library, stage, edits, lang=lang or show_lang(folder / "show.html")
+        folder,
+        path,
+        show,
+        music,
+        library,
+        stage,
+        edits,
+        lang=lang or show_lang(folder / "show.html"),
+        style=str(opts.get("style", "auto")),
+        exports=tuple(opts.get("exports", ())),
     )
     if edits.pins_planning or edits.names:
         s.replan(edits_to_dict(edits))
     return s
+
+
+def _show_library(opts: dict[str, Any], folder: Path) -> Library:
+    """The moves the show was danced with (show.json ``options``): its built-in library and the
+    user's moves folder added to it, which must still be there."""
+    library = Library.vocabulary(str(opts.get("library", "aist")))
+    moves_dir = opts.get("moves_dir")
+    if moves_dir:
+        where = Path(moves_dir)
+        if not where.is_dir():
+            raise InputError(
+                f"{folder / 'show.json'}: the show was danced with the moves in {where}, which is not "
+                "there any more; put it back or make the show again with gunbu generate"
+            )
+        library = library.merged(Library.from_dir(where))
+    return library
