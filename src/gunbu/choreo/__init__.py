@@ -6,8 +6,9 @@ sheet's, issue 16) needs :mod:`gunbu.choreo.model`, not the planner and everythi
 
 from __future__ import annotations
 
-import importlib
-from typing import TYPE_CHECKING, Any
+from typing import TYPE_CHECKING
+
+from gunbu.lazy import lazy_getattr
 
 if TYPE_CHECKING:
     from gunbu.choreo.model import Decision, FormationSpan, MoveSlot, Plan, TransitionSpan
@@ -25,9 +26,4 @@ _WHERE = {
 __all__ = ["Decision", "FormationSpan", "MoveSlot", "Plan", "TransitionSpan", "plan"]
 
 
-def __getattr__(name: str) -> Any:
-    if name not in _WHERE:
-        raise AttributeError(f"module 'gunbu.choreo' has no attribute {name!r}")
-    value = getattr(importlib.import_module(f"gunbu.choreo.{_WHERE[name]}"), name)
-    globals()[name] = value
-    return value
+__getattr__ = lazy_getattr(__name__, _WHERE, globals())

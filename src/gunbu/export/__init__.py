@@ -7,8 +7,9 @@ and matplotlib is loaded only by the process that draws a formation sheet.
 
 from __future__ import annotations
 
-import importlib
-from typing import TYPE_CHECKING, Any
+from typing import TYPE_CHECKING
+
+from gunbu.lazy import lazy_getattr
 
 if TYPE_CHECKING:
     from gunbu.export.audio import MidiRender, recording_for_viewer, render_audio
@@ -41,9 +42,4 @@ __all__ = [
 ]
 
 
-def __getattr__(name: str) -> Any:
-    if name not in _WHERE:
-        raise AttributeError(f"module 'gunbu.export' has no attribute {name!r}")
-    value = getattr(importlib.import_module(f"gunbu.export.{_WHERE[name]}"), name)
-    globals()[name] = value
-    return value
+__getattr__ = lazy_getattr(__name__, _WHERE, globals())

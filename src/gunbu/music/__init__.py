@@ -7,8 +7,9 @@ sheet's, issue 16) needs :mod:`gunbu.music.model`, not the analysis and its scip
 
 from __future__ import annotations
 
-import importlib
-from typing import TYPE_CHECKING, Any
+from typing import TYPE_CHECKING
+
+from gunbu.lazy import lazy_getattr
 
 if TYPE_CHECKING:
     from gunbu.music.analysis import analyze, analyze_with_midi
@@ -27,9 +28,4 @@ _WHERE = {
 __all__ = ["Accent", "Eight", "MusicAnalysis", "Repetition", "Section", "analyze", "analyze_with_midi"]
 
 
-def __getattr__(name: str) -> Any:
-    if name not in _WHERE:
-        raise AttributeError(f"module 'gunbu.music' has no attribute {name!r}")
-    value = getattr(importlib.import_module(f"gunbu.music.{_WHERE[name]}"), name)
-    globals()[name] = value
-    return value
+__getattr__ = lazy_getattr(__name__, _WHERE, globals())
