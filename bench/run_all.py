@@ -4,7 +4,7 @@ Convention (also stated at the top of docs/BENCHMARKS.md): each ``bench/bench_<a
 Markdown section to stdout starting with ``## <Area>`` and exits 0; progress goes to stderr. This
 collector runs the scripts that exist, in a fixed order, under one time budget (the issue asks for
 ``make bench`` within 15 minutes on the 2-core machine), and regenerates the file. The long runs
-(``LONG``: the 10,000-input fuzz, the 20-minute song) do not fit in that budget: ``make bench-long``
+(``LONG``: the 10,000-input fuzz, the 20-minute song, the 20-song Ray batch) do not fit in that budget: ``make bench-long``
 runs them without a budget, and every run keeps the sections of the areas it did not run, each
 marked with the date it was measured.
 
@@ -30,7 +30,7 @@ REPO = Path(__file__).resolve().parents[1]
 BENCH = REPO / "bench"
 OUT = REPO / "docs" / "BENCHMARKS.md"
 AREAS = ("music", "motion", "retarget", "stage", "choreo", "lighting", "show", "studio", "fuzz", "quality")
-LONG = ("fuzz", "long")  # run by make bench-long (run_all.py --long), without a time budget
+LONG = ("fuzz", "long", "batch")  # run by make bench-long (run_all.py --long), without a time budget
 TOTAL_BUDGET_S = 14 * 60  # leaves a minute of the 15 for setup and writing
 # Each script's share of the time that is left when it starts, by weight (seconds it is planned to
 # take under make bench): a script that finishes early hands its slack to the later ones, and quality,
