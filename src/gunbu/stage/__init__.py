@@ -9,8 +9,9 @@ generator, the pattern sheet and scipy.
 
 from __future__ import annotations
 
-import importlib
-from typing import TYPE_CHECKING, Any
+from typing import TYPE_CHECKING
+
+from gunbu.lazy import lazy_getattr
 
 # Loaded here, not on first use: the submodule of the same name would shadow the function.
 from gunbu.stage.generate import generate
@@ -52,9 +53,4 @@ __all__ = [
 ]
 
 
-def __getattr__(name: str) -> Any:
-    if name not in _WHERE:
-        raise AttributeError(f"module 'gunbu.stage' has no attribute {name!r}")
-    value = getattr(importlib.import_module(f"gunbu.stage.{_WHERE[name]}"), name)
-    globals()[name] = value
-    return value
+__getattr__ = lazy_getattr(__name__, _WHERE, globals())
