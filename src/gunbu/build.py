@@ -2,9 +2,10 @@
 
 from __future__ import annotations
 
-import multiprocessing
 import os
 import pickle
+import subprocess
+import sys
 import tempfile
 from pathlib import Path
 from typing import Any
@@ -20,7 +21,7 @@ from gunbu.export import (
     write_viewer,
 )
 from gunbu.export.audio import start_render
-from gunbu.export.sheet_file import draw_sheet_file, write_sheets
+from gunbu.export.sheet_file import write_sheets
 from gunbu.export.vmd import write_camera_vmd, write_dancer_vmd, write_mmd_readme
 from gunbu.export.vrma import write_vrma
 from gunbu.fonts import missing_font_note
@@ -40,14 +41,15 @@ SHEET_IN_SECOND_PROCESS = True
 
 class SheetWriter:
     """formations.pdf/png (and the count sheets into ``counts``, when given) drawn in a child process
-    (spawned, so no thread state is inherited); when that cannot run, or fails, they are drawn here,
-    so errors surface as usual."""
+    (a fresh interpreter running :func:`draw_sheet_file`: multiprocessing's spawn would also import
+    the command's ``__main__``, gunbu.cli, into it); when that cannot run, or fails, they are drawn
+    here, so errors surface as usual."""
 
     def __init__(
         self, plan: Plan, pdf: Path, png: Path, lang: str = "en", counts: Path | None = None
     ) -> None:
         self.plan, self.pdf, self.png, self.lang, self.counts = plan, pdf, png, lang, counts
-        self.proc: multiprocessing.process.BaseProcess | None = None
+        self.proc: subprocess.Popen[bytes] | None = None
         self.plan_file: Path | None = None
         if not SHEET_IN_SECOND_PROCESS:
             return
@@ -58,10 +60,9 @@ class SheetWriter:
             self.plan_file = Path(name)
             with os.fdopen(fd, "wb") as f:
                 pickle.dump(plan, f, protocol=pickle.HIGHEST_PROTOCOL)
-            ctx = multiprocessing.get_context("spawn")
-            args = (name, str(pdf), str(png), lang, str(counts) if counts else "")
-            self.proc = ctx.Process(target=draw_sheet_file, args=args, daemon=True)
-            self.proc.start()
+            code = "import sys; from gunbu.export.sheet_file import draw_sheet_file; draw_sheet_file(*sys.argv[1:])"
+            args = [name, str(pdf), str(png), lang, str(counts) if counts else ""]
+            self.proc = subprocess.Popen([sys.executable, "-c", code, *args], stdin=subprocess.DEVNULL)
         except Exception:  # no second process here (e.g. a restricted sandbox): draw in finish()
             self.proc = None
 
@@ -74,11 +75,13 @@ class SheetWriter:
 
     def _finish(self) -> None:
         if self.proc is not None:
-            self.proc.join(timeout=300)
-            if self.proc.is_alive():
+            try:
+                self.proc.wait(timeout=300)
+            except subprocess.TimeoutExpired:
                 self.proc.kill()
+                self.proc.wait()
             counted = self.counts is None or (self.counts / "counts.pdf").exists()
-            if self.proc.exitcode == 0 and self.pdf.exists() and self.png.exists() and counted:
+            if self.proc.returncode == 0 and self.pdf.exists() and self.png.exists() and counted:
                 return
         # matplotlib takes a second to import: only here when the second process could not draw it
         write_sheets(self.plan, self.pdf, self.png, self.lang, self.counts)

@@ -3,7 +3,8 @@
 Its own small module (issue 16): a spawned process imports the module of its target, and the target
 used to live in :mod:`gunbu.build`, so the child loaded every stage of the pipeline before drawing
 (measured on RWC P004, 7 dancers: 5.7 s of CPU in the child, 1.9 s of it imports to read the plan).
-Here it loads only matplotlib, the sheet and the classes the plan is made of.
+Here it loads only matplotlib, the sheet and the classes the plan is made of; the child is a fresh
+interpreter (``python -c``), so the command's own module is not imported into it either.
 """
 
 from __future__ import annotations
