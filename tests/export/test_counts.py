@@ -18,6 +18,7 @@ from gunbu.export.counts import _passes, dancer_rows, eight_spans, write_count_s
 from gunbu.export.sheet import floor_marks, plain_formation_name, write_formation_sheet  # noqa: E402
 from gunbu.fonts import cjk_family  # noqa: E402
 from gunbu.motion import Library  # noqa: E402
+from gunbu.move_labels import move_label  # noqa: E402
 from gunbu.music import analyze  # noqa: E402
 from gunbu.stage import Stage  # noqa: E402
 
@@ -74,7 +75,8 @@ def test_count_sheets_say_who_what_and_when(plan, tmp_path: Path) -> None:
     for heading in ("Eight", "Mark", "Move", "Role", "Travel", "Passes"):
         assert heading in own
     slot = plan.slots_for(0)[0]
-    assert slot.move.replace("_", " ")[:30] in own
+    assert move_label(slot.move)[:30] in own  # the label dancers read, not the library's id
+    assert "aist" not in own
     assert slot.role in own
     assert re.search(r"\b0:00\.0\b", own)
     combined = _text(tmp_path / "counts.pdf")

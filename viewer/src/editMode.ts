@@ -162,7 +162,7 @@ class Studio {
       const k = Number(this.p.who.value);
       const m = this.show.moves?.find((x) => x.dancer === k && x.start_count <= c && c < x.end_count);
       this.p.current.textContent = m
-        ? tf('dancerAtCount', { k, c: Math.floor(c), m: m.move, r: m.role }) + (m.pin ? tf('pinnedByComma', { p: m.pin }) : '')
+        ? tf('dancerAtCount', { k, c: Math.floor(c), m: m.label ?? m.move, r: m.role }) + (m.pin ? tf('pinnedByComma', { p: m.pin }) : '')
         : '';
     }
     requestAnimationFrame(() => this.tick());

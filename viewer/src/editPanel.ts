@@ -5,7 +5,7 @@ import { SECTION_LABELS } from './editState';
 import { sectionName, t } from './i18n';
 
 export interface StudioLibrary {
-  moves: { name: string; counts: number; category: string; energy: number }[];
+  moves: { name: string; label?: string; counts: number; category: string; energy: number }[];
   shapes: { name: string; shape: string; positions: [number, number][] }[];
 }
 
@@ -66,7 +66,7 @@ export function buildPanel(show: Show, library: StudioLibrary) {
     pins: el('ul', { id: 'studio-pins' }),
   };
   show.dancers.forEach((d, i) => p.who.append(el('option', { value: String(i + 1) }, `${d.id} ${d.name ?? ''}`.trim())));
-  for (const m of library.moves) p.moveList.append(el('option', { value: m.name }, `${m.counts} counts · ${m.category}`));
+  for (const m of library.moves) p.moveList.append(el('option', { value: m.name }, `${m.label ?? m.name} · ${m.category}`));
   for (const l of SECTION_LABELS) p.label.append(el('option', { value: l }, sectionName(l)));
   for (const s of library.shapes) {
     const b = el('button', { class: 'studio-shape', 'data-shape': s.name, title: `${s.name} (${s.shape})` });

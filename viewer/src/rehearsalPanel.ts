@@ -257,7 +257,7 @@ export function createRehearsal(o: RehearsalOptions): Rehearsal {
   const describe = (i: number, count = lastCount) => {
     const d = show.dancers[i];
     const m = moveAt(moves.get(d.id), count);
-    return { who: dancerCall(d), move: m ? plainMove(m.move) : t('noMove'), role: m?.role ?? '' };
+    return { who: dancerCall(d), move: m ? (m.label ?? plainMove(m.move)) : t('noMove'), role: m?.role ?? '' };
   };
   const screenOf = projector(camera, canvas, dancers);
   attachHover(canvas, dancers, screenOf, (i) => describe(i));

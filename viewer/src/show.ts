@@ -39,6 +39,8 @@ export interface Transition {
   start_count: number;
   end_count: number;
   travel_move?: string;
+  /** travel_move as dancers read it ("slide · Krump routine 9, eight 2 · 4 counts"). */
+  travel_label?: string;
   travel_kind?: "walk" | "step_touch" | "slide" | "jump";
   crossings?: number;
   total_distance_m?: number;
@@ -51,7 +53,8 @@ export interface Transition {
   departure_counts?: number[];
   arrival_counts?: number[];
 }
-export interface Move { dancer: number; move: string; start_count: number; end_count: number; role: string; reason: string; level?: 'low' | 'floor'; pin?: string }
+/** label: the move's name as dancers read it, in the show's language (shows before it: absent). */
+export interface Move { dancer: number; move: string; label?: string; start_count: number; end_count: number; role: string; reason: string; level?: 'low' | 'floor'; pin?: string }
 /** What one of the user's pins (gunbu.edits/1) decided; only in a show planned with edits. */
 export interface Pin { pin: string; kind: string; start_count: number; end_count: number; dancers: number[]; what: string }
 export interface LightCue { t_s: number; color: string; intensity: number; pan_deg?: number; tilt_deg?: number; effect?: string }

@@ -20,6 +20,7 @@ from gunbu.canonical import rounded
 from gunbu.choreo.model import Plan
 from gunbu.errors import DataError, InputError
 from gunbu.lighting.cues import LightTrack
+from gunbu.move_labels import move_label
 from gunbu.show.bake import BakedShow
 from gunbu.show.colors import dancer_color
 from gunbu.stage import Transition
@@ -140,7 +141,7 @@ def build_document(
             }
             for k in range(plan.n_dancers)
         ],
-        **_plan_entries(plan),
+        **_plan_entries(plan, str((options or {}).get("lang", "en"))),
         **pin_entries(plan),
         "lights": [_light_entry(t) for t in lights],
         "audio": ({"file": files["audio"], "offset_s": float(audio_offset_s)} if "audio" in files else None),
@@ -149,8 +150,9 @@ def build_document(
     }
 
 
-def _plan_entries(plan: Plan) -> dict[str, list[dict[str, Any]]]:
-    """The formations, transitions and moves of the document (``pin``: the pin that decided it)."""
+def _plan_entries(plan: Plan, lang: str = "en") -> dict[str, list[dict[str, Any]]]:
+    """The formations, transitions and moves of the document (``pin``: the pin that decided it;
+    ``label``: the move's name as dancers read it, in ``lang``)."""
     pinned_formations, pinned_moves = _pin_refs(plan)
     return {
         "formations": [
@@ -170,6 +172,7 @@ def _plan_entries(plan: Plan) -> dict[str, list[dict[str, Any]]]:
                 "start_count": int(t.start_count),
                 "end_count": int(t.end_count),
                 "travel_move": t.travel_move,
+                "travel_label": move_label(t.travel_move, lang),
                 "travel_kind": t.kind,
                 "crossings": int(t.transition.crossings),
                 "total_distance_m": float(t.transition.total_distance_m),
@@ -186,6 +189,7 @@ def _plan_entries(plan: Plan) -> dict[str, list[dict[str, Any]]]:
             {
                 "dancer": int(s.dancer) + 1,
                 "move": s.move,
+                "label": move_label(s.move, lang),
                 "start_count": int(s.start_count),
                 "end_count": int(s.end_count),
                 "role": s.role,
@@ -215,7 +219,7 @@ def replanned_document(doc: dict[str, Any], plan: Plan) -> dict[str, Any]:
         }
         for i, d in enumerate(doc["dancers"])
     ]
-    out.update(_plan_entries(plan))
+    out.update(_plan_entries(plan, str((doc.get("options") or {}).get("lang", "en"))))
     out.update(pin_entries(plan))
     # Not validated here (a tenth of a second of every re-plan): the same entries are validated when
     # the show is saved (write_show_json), and tests/studio check re-planned documents.

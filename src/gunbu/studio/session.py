@@ -19,6 +19,7 @@ from gunbu.export import write_viewer
 from gunbu.lighting import design_lights, export_cues
 from gunbu.lighting.qxw import export_qxw
 from gunbu.motion import Library
+from gunbu.move_labels import move_label
 from gunbu.music.model import MusicAnalysis
 from gunbu.show import bake, build_document, write_show_json
 from gunbu.show.document import read_show_json, replanned_document
@@ -66,6 +67,7 @@ class Session:
                 out.append(
                     {
                         "name": name,
+                        "label": move_label(name, self.lang),
                         "counts": counts,
                         "category": tags.category,
                         "energy": round(tags.energy, 2),
