@@ -77,6 +77,8 @@ export interface Show {
   lights: Light[];
   audio: { file: string; offset_s: number } | null;
   files?: Record<string, string>;
+  /** What shaped the show beyond the plan; the studio's server re-plans with it (the page does not read it). */
+  options?: { library: string; moves_dir: string | null; style: string; genres: string[]; exports: string[]; lang: string };
   pins?: Pin[];
 }
 
