@@ -13,15 +13,30 @@ like :mod:`gunbu.genres`: the sheet process imports it without the motion packag
 from __future__ import annotations
 
 import re
+from dataclasses import dataclass
 
 _CAPTURED = re.compile(
     r"^(?:(?P<travel>jump|slide|walk)_)?aist_(?P<genre>[a-z]+)_(?P<kind>bm|fm)(?P<take>\d+)_d\d+_m\w+?"
     r"_e(?P<eight>\d+)c(?P<count>\d+(?:and)?)_(?P<counts>\d+)(?P<hit>_hit)?(?P<mirror>_mirror)?$"
 )
 
+
+@dataclass(frozen=True)
+class _Words:
+    genre: dict[str, str]
+    basic: str  # {n}: which of the genre's ten basic moves
+    routine: str  # {n}: the routine, {e}: its eight
+    from_count: str  # {c}: the count the cut starts on, when not the eight's first
+    one_count: str
+    n_counts: str
+    hit: str
+    mirror: str
+    travel: dict[str, str]
+
+
 _WORDS = {
-    "en": {
-        "genre": {
+    "en": _Words(
+        genre={
             "break": "Break",
             "pop": "Pop",
             "lock": "Lock",
@@ -33,17 +48,17 @@ _WORDS = {
             "streetjazz": "Street jazz",
             "balletjazz": "Ballet jazz",
         },
-        "bm": "basic {n}",
-        "fm": "routine {n}, eight {e}",
-        "from_count": " from {c}",
-        "counts": {1: "1 count"},
-        "n_counts": "{n} counts",
-        "hit": "hit",
-        "mirror": "mirrored",
-        "travel": {"jump": "jump", "slide": "slide", "walk": "walk"},
-    },
-    "ja": {
-        "genre": {
+        basic="basic {n}",
+        routine="routine {n}, eight {e}",
+        from_count=" from {c}",
+        one_count="1 count",
+        n_counts="{n} counts",
+        hit="hit",
+        mirror="mirrored",
+        travel={"jump": "jump", "slide": "slide", "walk": "walk"},
+    ),
+    "ja": _Words(
+        genre={
             "break": "ブレイク",
             "pop": "ポップ",
             "lock": "ロック",
@@ -55,15 +70,15 @@ _WORDS = {
             "streetjazz": "ストリートジャズ",
             "balletjazz": "バレエジャズ",
         },
-        "bm": "ベーシック{n}",
-        "fm": "ルーティン{n}の{e}エイト目",
-        "from_count": "{c}カウントから",
-        "counts": {},
-        "n_counts": "{n}カウント",
-        "hit": "ヒット",
-        "mirror": "左右反転",
-        "travel": {"jump": "ジャンプ", "slide": "スライド", "walk": "ウォーク"},
-    },
+        basic="ベーシック{n}",
+        routine="ルーティン{n}の{e}エイト目",
+        from_count="{c}カウントから",
+        one_count="1カウント",
+        n_counts="{n}カウント",
+        hit="ヒット",
+        mirror="左右反転",
+        travel={"jump": "ジャンプ", "slide": "スライド", "walk": "ウォーク"},
+    ),
 }
 
 
@@ -73,17 +88,17 @@ def move_label(name: str, lang: str = "en") -> str:
     if m is None:
         return name.replace("_", " ")
     w = _WORDS.get(lang, _WORDS["en"])
-    genre = w["genre"].get(m["genre"], m["genre"])
+    genre = w.genre.get(m["genre"], m["genre"])
     counts = int(m["counts"])
-    source = w[m["kind"]].format(n=int(m["take"]), e=int(m["eight"]))
+    source = (w.basic if m["kind"] == "bm" else w.routine).format(n=int(m["take"]), e=int(m["eight"]))
     if m["kind"] == "fm" and m["count"] != "1":  # a routine's cut that starts inside its eight
-        source += w["from_count"].format(c=m["count"].replace("and", "&"))
+        source += w.from_count.format(c=m["count"].replace("and", "&"))
     parts = [f"{genre} {source}"]
-    parts.append(w["counts"].get(counts, w["n_counts"].format(n=counts)))
+    parts.append(w.one_count if counts == 1 else w.n_counts.format(n=counts))
     if m["hit"]:
-        parts.append(w["hit"])
+        parts.append(w.hit)
     if m["mirror"]:
-        parts.append(w["mirror"])
+        parts.append(w.mirror)
     if m["travel"]:
-        parts.insert(0, w["travel"][m["travel"]])
+        parts.insert(0, w.travel[m["travel"]])
     return " · ".join(parts)

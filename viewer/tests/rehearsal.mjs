@@ -63,7 +63,7 @@ test('the dancer list names every dancer in their colour with the move at the co
   const count = await page.evaluate(() => Number(document.getElementById('count').dataset.songCount));
   const expected = show.moves.find((m) => m.dancer === show.dancers[0].id && m.start_count <= count && count < m.end_count);
   const shown = await page.locator('#dancer-list .dl-move').first().textContent();
-  assert.equal(shown, expected.move.replace(/_/g, ' '));
+  assert.equal(shown, expected.label); // the label dancers read (show.json moves[].label), not the id
   const swatch = await page.locator('#dancer-list .dl-swatch').first().evaluate((el) => getComputedStyle(el).backgroundColor);
   const hex = show.dancers[0].color;
   const rgb = `rgb(${parseInt(hex.slice(1, 3), 16)}, ${parseInt(hex.slice(3, 5), 16)}, ${parseInt(hex.slice(5, 7), 16)})`;
