@@ -43,7 +43,8 @@ def ensure_show() -> dict:
         return json.loads(steps.read_text())
     log("bench_render: generating the 7-dancer demo show into out/bench-render …")
     t0 = time.perf_counter()
-    cmd = [str(GUNBU), "--verbose", "demo", "--dancers", "7", "--out", str(SHOW_DIR), "--force"]
+    cmd = [str(GUNBU), "--verbose", "demo", "--dancers", "7", "--export", "vrma"]
+    cmd += ["--out", str(SHOW_DIR), "--force"]  # VRMA only on request since the exports became options
     res = subprocess.run(cmd, check=True, cwd=REPO, capture_output=True, text=True)
     found = dict(re.findall(r"\] \d+/\d+ (.+?) \(([\d.]+) s\)", res.stderr))
     doc = {"total_s": time.perf_counter() - t0, "steps": {k: float(v) for k, v in found.items()}}
@@ -219,7 +220,7 @@ def main() -> int:
             f"| {w}×{h} | {1 / wall:.1f} | {1000 * cpu:.0f} | {parts} | {1 / cpu:.1f} | "
             f"{start_wall:.0f} s / {start_cpu:.0f} s | {projected:.0f} s | {target} |"
         )
-    export_s = next((v for k, v in generated["steps"].items() if "vrma" in k), float("nan"))
+    export_s = next((v for k, v in generated["steps"].items() if "wrote scene.glb" in k), float("nan"))
     print(
         f"\nExports of this show: the whole generation took {generated['total_s']:.0f} s, of which "
         f"{export_s:.1f} s wrote scene.glb and the 7 dancers' BVH and VRMA files (`--verbose` step times).\n"
