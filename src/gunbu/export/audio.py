@@ -59,10 +59,10 @@ SOUNDFONT_NAMES = (
     "default-GM.sf2",
     "TimGM6mb.sf2",
 )
-# 32 kHz: FluidSynth's CPU scales with the sample rate (RWC P004: 10.0 s at 32 kHz against 14.1 s at
-# 44.1 kHz, loaded machine), and so does LAME's; 32 kHz MP3 keeps everything up to 16 kHz, which holds
-# what the General MIDI SoundFonts' samples carry, and plays in every browser (issue 16).
-SAMPLE_RATE_HZ = 32000
+# 44.1 kHz. 32 kHz would save 29 % of FluidSynth's CPU (RWC P004: 10.0 s against 14.1 s, loaded
+# machine), but the recording front end then put the demo song 'paper2', rendered and delayed 1.5 s,
+# 0.7 s off its MIDI's clock (tests/audio/test_audio_input.py): not adopted until that is understood.
+SAMPLE_RATE_HZ = 44100
 CHANNELS = 2
 # FluidSynth's master gain for the first (streamed) render: RWC-MDB-P-2001 No. 4 peaks between -4.3
 # and -0.5 dBFS with it on TimGM6mb (runs differ), the demo songs lower.
