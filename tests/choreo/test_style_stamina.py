@@ -7,10 +7,13 @@ import pytest
 from choreo_helpers import _still_clip, build_test_library, make_music
 
 from gunbu.choreo import plan
+from gunbu.choreo.context import PlanContext
+from gunbu.choreo.hooks import HookReturn
 from gunbu.choreo.keymotions import move_table
 from gunbu.choreo.rules import default_rules
-from gunbu.choreo.stamina import hard_runs, is_jump, window_share
+from gunbu.choreo.stamina import hard_runs, is_jump, keep_stamina, window_share
 from gunbu.choreo.style import choose_style, fold_tempo, rank_genres, style_vocabulary
+from gunbu.choreo.timeline import Timeline
 from gunbu.errors import InputError
 from gunbu.genres import GENRES, parse_style
 from gunbu.motion import Library, MoveTags
@@ -95,3 +98,25 @@ def test_stamina_keeps_the_jump_budget():
             if is_jump(info[s.move]):
                 mask[s.start_count : s.end_count] = 1
         assert window_share(mask, sr.window_counts).max() <= sr.max_jump_share + 1e-9
+
+
+def test_stamina_swaps_a_hook_with_its_returns():
+    # The hook's first time (counts 0-15) hops 6 counts, its return (16-31) copies it: 12 of 64 counts
+    # (19 %) jump. Each time alone keeps the budget; the swap is made alike in both, so the return
+    # still repeats its first time move for move.
+    music = make_music(120, [("chorus", 16), ("chorus", 16), ("verse", 32)], intensity=0.9)
+    lib = _jumpy_library()
+    info, rules = move_table(lib), default_rules()
+    ctx = PlanContext(music, 1, Stage(), info, rules, 0)
+    tl = Timeline(1, music.n_counts)
+    for c in range(0, 16, 2):
+        tl.put(0, "hop" if c < 6 else "sway", c, c + 2, "fill", "")
+    for c in range(16, 32, 2):
+        tl.put(0, tl.move_at[0][c - 16] or "", c, c + 2, "fill", "", origin="hook")
+    for c in range(32, 64, 2):
+        tl.put(0, "sway", c, c + 2, "fill", "")
+    decisions = keep_stamina(tl, lib.move_graph(), ctx, [], [HookReturn(0, 16, 16, "chorus")])
+    mask = np.array([is_jump(info[m]) for m in tl.move_at[0] if m is not None], dtype=float)
+    assert window_share(mask, rules.stamina.window_counts).max() <= rules.stamina.max_jump_share + 1e-9
+    assert tl.move_at[0][:16] == tl.move_at[0][16:32]
+    assert any("hook's copies" in d.reason for d in decisions)

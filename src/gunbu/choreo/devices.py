@@ -6,7 +6,8 @@ closes about the centre line. Here, in every section standing in a mirror-symmet
 first eight free of travel, accents and canons becomes mirrored halves (rules ``[formation.devices]``):
 each right-half dancer dances the mirror of their left partner's moves, the dancers on the centre line
 keep theirs. Only moves with a mirror in the library are used and the eight's counts stay whole, so
-every earlier guarantee holds.
+every earlier guarantee holds; an eight whose mirror would put a dancer over the stamina budget (more
+jumps than they danced there) is left as it was.
 """
 
 from __future__ import annotations
@@ -15,6 +16,7 @@ import numpy as np
 
 from gunbu.choreo.context import PlanContext
 from gunbu.choreo.model import Decision, FormationSpan, MoveSlot
+from gunbu.choreo.stamina import jump_counts, window_share
 from gunbu.choreo.timeline import Timeline
 
 CENTRE_TOL_M = 0.15
@@ -71,6 +73,8 @@ def mirrored_halves(tl: Timeline, spans: list[FormationSpan], ctx: PlanContext) 
             left = set(pairs.values())
             if not all(mirror_name(s.move, names) for k in left for s in rows[k] or []):
                 continue
+            if not _keeps_budget(tl, pairs, rows, a, ctx):
+                continue
             drop = {id(s) for r in pairs for s in rows[r] or []}
             tl.slots = [s for s in tl.slots if id(s) not in drop]
             for r, partner in sorted(pairs.items()):
@@ -80,3 +84,24 @@ def mirrored_halves(tl: Timeline, spans: list[FormationSpan], ctx: PlanContext) 
             out.append(Decision(a, a + 8, "mirror", f"{sec.label}: {why}", tuple(sorted(pairs))))
             break
     return out
+
+
+def _keeps_budget(
+    tl: Timeline, pairs: dict[int, int], rows: dict[int, list[MoveSlot] | None], a: int, ctx: PlanContext
+) -> bool:
+    """Whether every right-half dancer keeps the jump budget (rules ``[stamina]``) dancing their partner's
+    mirror in the eight at ``a`` (or jumps no more there than before, when already over it)."""
+    sr, info = ctx.rules.stamina, ctx.moves
+    for r, partner in pairs.items():
+        own = [(s.move, s.start_count, s.end_count) for s in tl.slots if s.dancer == r]
+        before = jump_counts(own, info, tl.n_counts)
+        after = before.copy()
+        after[a : a + 8] = jump_counts(
+            [(s.move, s.start_count, s.end_count) for s in rows[partner] or []], info, tl.n_counts
+        )[a : a + 8]
+        worst = window_share(after, sr.window_counts).max(initial=0.0)
+        if worst > sr.max_jump_share + 1e-9 and worst > window_share(before, sr.window_counts).max(
+            initial=0.0
+        ):
+            return False
+    return True

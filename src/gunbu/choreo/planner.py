@@ -85,8 +85,7 @@ def plan(
     # then for what the returns filled, leaving each hook's first time as its returns repeat it.
     decisions += keep_stamina(tl, graph, ctx, transitions)
     hooks = repeat_hooks(tl, designs, returns, graph, ctx)
-    sources = tuple(sorted({(designs[j].start_count, designs[j].end_count) for j in returns.values()}))
-    decisions += keep_stamina(tl, graph, ctx, transitions, keep=sources)
+    decisions += keep_stamina(tl, graph, ctx, transitions, hooks)
     decisions += mirrored_halves(tl, fp.spans, ctx)  # Gunbu's group devices
     decisions += stage_levels(tl, designs, fp.spans, ctx)
     decisions += hook_decisions(tl, hooks)  # stated on the finished timeline

@@ -11,11 +11,13 @@ unison dancers swap alike. The same measures are reported by ``gunbu evaluate``
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from dataclasses import replace
 
 import numpy as np
 
 from gunbu.choreo.context import PlanContext
+from gunbu.choreo.hooks import HookReturn
 from gunbu.choreo.keymotions import MoveInfo, hit_offset
 from gunbu.choreo.model import Decision, MoveSlot, TransitionSpan
 from gunbu.choreo.rules import StaminaRules
@@ -128,20 +130,56 @@ def keep_stamina(
     graph: MoveGraph,
     ctx: PlanContext,
     transitions: list[TransitionSpan],
-    keep: tuple[tuple[int, int], ...] = (),
+    hooks: Sequence[HookReturn] = (),
 ) -> list[Decision]:
     """Swap filled moves until every dancer keeps the jump budget and takes a breath after a hard run;
     where only a jumping travel is left over the budget, everybody walks it instead (``transitions``
-    is updated). Moves inside the count spans ``keep`` (a hook's first time, which its returns copy)
-    stay as they are."""
+    is updated). A move of a hook (its first time or one of its ``hooks`` returns) is swapped only
+    with its copies, alike in the first time and every return, so the hook still repeats move for
+    move; the breaths leave the hooks as they are."""
     sr, info = ctx.rules.stamina, ctx.moves
+    keep = tuple(sorted({(h.src_start, h.src_start + h.length) for h in hooks}))
     swapper = _Swapper(graph, info, keep)
     near = _Neighbours(tl)
     decisions: list[Decision] = []
     for k in range(tl.n):
-        decisions += _jump_budget(tl, k, swapper, sr, transitions, near)
+        decisions += _jump_budget(tl, k, swapper, sr, transitions, near, hooks)
         decisions += _breaths(tl, k, swapper, sr, near)
     return decisions
+
+
+def hook_copies(tl: Timeline, i: int, hooks: Sequence[HookReturn]) -> list[int]:
+    """Slot ``i`` and its copies in the hook it belongs to (the first time and every return dance the
+    same move at the same place in the hook): the slots of the same dancer and move at those counts."""
+    s = tl.slots[i]
+    src = next(
+        (
+            (h.src_start, s.start_count - h.dst_start)
+            for h in hooks
+            if s.origin == "hook" and h.dst_start <= s.start_count < h.dst_start + h.length
+        ),
+        None,
+    ) or next(
+        (
+            (h.src_start, s.start_count - h.src_start)
+            for h in hooks
+            if s.origin != "hook" and h.src_start <= s.start_count < h.src_start + h.length
+        ),
+        None,
+    )
+    if src is None:
+        return [i]
+    first, at = src
+    starts = {first + at} | {h.dst_start + at for h in hooks if h.src_start == first}
+    return [
+        j
+        for j, o in enumerate(tl.slots)
+        if o.dancer == s.dancer
+        and o.move == s.move
+        and o.start_count in starts
+        and o.n_counts == s.n_counts
+        and o.role != "travel"
+    ] or [i]
 
 
 def _walk_instead(
@@ -225,11 +263,16 @@ def _jump_budget(
     sr: StaminaRules,
     transitions: list[TransitionSpan],
     near: _Neighbours,
+    hooks: Sequence[HookReturn] = (),
 ) -> list[Decision]:
     info = swapper.info
     out: list[Decision] = []
     limit = sr.max_jump_share + 1e-9
     start = 0  # windows before this one were over the budget with nothing left to swap
+    why = (
+        f"stamina: at most {sr.max_jump_share:.0%} of any {sr.window_counts} counts "
+        "jumps or hops (rules.toml [stamina])"
+    )
     while True:
         idx = _slots_of(tl, k)
         mask = jump_counts(
@@ -243,51 +286,73 @@ def _jump_budget(
             return out
         w0 = start + int(over[0])
         w1 = w0 + min(sr.window_counts, tl.n_counts)
-        # The filled jump of that window that lasts longest (then the latest) goes first, then the key
-        # motions (swapped for a move that hits on the same count), last everybody's travel.
         options = [
             i
             for i in idx
-            if tl.slots[i].start_count < w1
-            and tl.slots[i].end_count > w0
-            and is_jump(info[tl.slots[i].move])
-            # A travel belongs to its change of formation, not to the hook its counts end.
-            and (tl.slots[i].role == "travel" or not _is_hook(tl.slots[i], swapper.keep))
+            if tl.slots[i].start_count < w1 and tl.slots[i].end_count > w0 and is_jump(info[tl.slots[i].move])
         ]
-        new = None
-
-        def order(i: int) -> tuple[int, int, int]:
-            role = tl.slots[i].role
-            return (
-                (0 if role == "fill" else 2 if role == "travel" else 1),
-                -tl.slots[i].n_counts,
-                -tl.slots[i].start_count,
-            )
-
-        why = (
-            f"stamina: at most {sr.max_jump_share:.0%} of any {sr.window_counts} counts "
-            "jumps or hops (rules.toml [stamina])"
+        done = _calmer(
+            tl,
+            sorted(options, key=lambda i: _order(tl.slots[i], swapper.keep)),
+            swapper,
+            transitions,
+            near,
+            hooks,
+            why,
         )
-        for i in sorted(options, key=order):
-            m = info[tl.slots[i].move]
-            if tl.slots[i].role == "travel":
-                done = _walk_instead(tl, i, info, transitions, why)
-                new = done[0].reason if done else None
-                out += done
-                if done:
-                    break
-                continue
-            key = tl.slots[i].role != "fill"
-            new = swapper.swap(
-                m.name, "jump_key" if key else "jump", 1.0, m.energy, keep_hit=key, avoid=near.of(i)
-            )
-            if new is not None:
-                out.append(_swap(tl, i, new, why))
-                break
-        if new is None:
-            # Only travels (or moves with no stand-in) jump there: reported, not forced; the later
-            # windows are still kept.
+        out += done
+        if not done:
+            # Only moves with no stand-in jump there: reported, not forced; the later windows are kept.
             start = w0 + 1
+
+
+def _order(s: MoveSlot, keep: tuple[tuple[int, int], ...]) -> tuple[int, int, int]:
+    """The filled jump that lasts longest (then the latest) goes first, then the key motions (swapped
+    for a move that hits on the same count), then a hook's move (with its copies), last everybody's
+    travel."""
+    rank = 3 if s.role == "travel" else 2 if _is_hook(s, keep) else 0 if s.role == "fill" else 1
+    return (rank, -s.n_counts, -s.start_count)
+
+
+def _calmer(
+    tl: Timeline,
+    options: list[int],
+    swapper: _Swapper,
+    transitions: list[TransitionSpan],
+    near: _Neighbours,
+    hooks: Sequence[HookReturn],
+    why: str,
+) -> list[Decision]:
+    """The first of ``options`` (slots that jump) danced calmer: a walk for a travel, else the move of
+    the same counts (and hit, for a key motion) that joins its neighbours best; no decision when none
+    has a stand-in."""
+    info = swapper.info
+    for i in options:
+        s = tl.slots[i]
+        if s.role == "travel":
+            done = _walk_instead(tl, i, info, transitions, why)
+            if done:
+                return done
+            continue
+        key = s.role != "fill"
+        new = swapper.swap(
+            s.move, "jump_key" if key else "jump", 1.0, info[s.move].energy, keep_hit=key, avoid=near.of(i)
+        )
+        if new is None:
+            continue
+        copies = hook_copies(tl, i, hooks) if _is_hook(s, swapper.keep) else [i]
+        done = [
+            _swap(tl, j, new, why + (" (with the hook's copies)" if len(copies) > 1 else "")) for j in copies
+        ]
+        return [done[0] if len(done) == 1 else _merged(done)]
+    return []
+
+
+def _merged(done: list[Decision]) -> Decision:
+    """One decision for a hook's move swapped in its first time and its returns."""
+    d = done[0]
+    at = ", ".join(f"{x.start_count}–{x.end_count - 1}" for x in done)
+    return Decision(d.start_count, done[-1].end_count, d.rule, f"{d.reason} (counts {at})", d.dancers)
 
 
 def _breaths(tl: Timeline, k: int, swapper: _Swapper, sr: StaminaRules, near: _Neighbours) -> list[Decision]:
