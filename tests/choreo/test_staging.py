@@ -142,3 +142,22 @@ def test_twelve_dancers_rotate_the_front_centre_pair_and_feature_a_duo(test_libr
     for f in featured:
         assert min(f.positions[k, 1] for k in f.featured) == pytest.approx(f.positions[:, 1].max())
         assert not hidden_mask(f.positions, stage).any()
+
+
+def test_a_song_opening_on_its_chorus_features_a_dancer_from_the_start(test_library, stage) -> None:  # noqa: ANN001
+    song = [("chorus", 32), ("A", 32), ("outro", 16)]
+    p = plan(make_music(120, song, intensity=0.6), 7, test_library, stage, seed=0)
+    first = p.formations[0]
+    assert first.start_count == 0 and first.featured
+    k = first.featured[0]
+    assert first.positions[k, 1] == pytest.approx(first.positions[:, 1].max())
+    assert not hidden_mask(first.positions, stage).any()
+
+
+def test_a_chorus_right_after_a_short_section_still_changes_and_features(test_library, stage) -> None:  # noqa: ANN001
+    # The 8-count interlude is too short for a change there and another at the chorus: the formation
+    # stays through it, so the chorus changes (and features a dancer).
+    song = [("intro", 16), ("A", 32), ("interlude", 8), ("chorus", 32), ("outro", 16)]
+    p = plan(make_music(120, song, intensity=0.6), 7, test_library, stage, seed=0)
+    assert any(d.rule == "held" and "so the chorus at count 56 can change" in d.reason for d in p.decisions)
+    assert any(f.featured and 56 <= f.start_count < 88 for f in p.formations)

@@ -10,7 +10,7 @@ comes back in its formation (Gunbu's addition).
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 
@@ -18,20 +18,26 @@ import gunbu.choreo.allocation as alloc
 from gunbu.choreo.context import PlanContext
 from gunbu.choreo.keymotions import MoveInfo, hit_offset
 from gunbu.choreo.model import Decision, FormationSpan, PinNote, TransitionSpan
-from gunbu.choreo.rules import Rules, WideRules, counts_text
+from gunbu.choreo.rules import Rules, counts_text
 from gunbu.choreo.sections import SectionDesign, shape_list
 from gunbu.choreo.seeding import rng_for
 from gunbu.choreo.staging import (
     Centre,
-    acceptable,
     audience_pool,
+    candidates,
     design_timing,
+    featured_opening,
+    free_travel_counts,
     music_counts,
     placed_in_depth,
+    reachable_transition,
+    same_places,
+    step_out_in_place,
+    widened,
 )
 from gunbu.choreo.texture import calm_between
 from gunbu.choreo.travel import choose_travel_move, local_tempo_bpm, rank_travel_kinds, travel_counts
-from gunbu.stage import Formation, Stage, Transition, patterns, plan_transition
+from gunbu.stage import Formation, Transition, patterns
 
 
 @dataclass
@@ -40,85 +46,6 @@ class FormationPlan:
     transitions: list[TransitionSpan]
     decisions: list[Decision]
     pins: list[PinNote] = field(default_factory=list)  # what the user's pins decided (gunbu.choreo.pins)
-
-
-def same_places(a: np.ndarray, b: np.ndarray, tol_m: float) -> bool:
-    """True when every place of ``a`` has a place of ``b`` within ``tol_m`` (the same picture on stage)."""
-    if a.shape != b.shape:
-        return False
-    d = np.linalg.norm(a[:, None, :] - b[None, :, :], axis=2)
-    return bool((d.min(axis=1) < tol_m).all() and (d.min(axis=0) < tol_m).all())
-
-
-def candidates(
-    pool: list[Formation], shapes: tuple[str, ...], rng: np.random.Generator, limit: int, exclude: str | None
-) -> list[Formation]:
-    """The patterns of ``pool`` (``gunbu.stage.patterns``) in any of ``shapes``' families (METHOD §3.3),
-    other than the pattern ``exclude`` when others are there."""
-    wanted = set(shapes)
-    cands = [f for f in pool if f.families & wanted] or list(pool)
-    # A pattern shifted or mirrored by the transition fix is still the same pattern.
-    others = [c for c in cands if c.pattern != exclude]
-    cands = others or cands
-    if len(cands) > limit:
-        # A seeded subset goes to eq. (1): seeds then give different, equally valid formations.
-        idx = sorted(rng.choice(len(cands), size=limit, replace=False).tolist())
-        cands = [cands[i] for i in idx]
-    return cands
-
-
-def widened(pool: list[Formation], stage: Stage, n: int, wide: WideRules) -> list[Formation]:
-    """A few dancers' patterns scaled up to use the stage (rules.toml [formation.wide])."""
-    if n > wide.max_dancers or n < 2:
-        return pool
-    half_w = wide.stage_share * float(stage.width_m) / 2
-    half_d = wide.stage_share * float(stage.depth_m) / 2
-    out = []
-    for f in pool:
-        p = np.asarray(f.positions, dtype=float)
-        c = (p.max(axis=0) + p.min(axis=0)) / 2
-        ext = np.abs(p - c).max(axis=0)
-        limits = [lim / e for lim, e in ((half_w, ext[0]), (half_d, ext[1])) if e > 1e-6]
-        scale = min([wide.max_scale, *limits]) if limits else 1.0
-        if scale > wide.min_scale:
-            f = f.with_positions(c + (p - c) * scale)
-        out.append(f)
-    return out
-
-
-def free_travel_counts(b: int, t_max: int, key_spans: list[tuple[int, int, int]]) -> tuple[int, int | None]:
-    """(counts, blocking accent): the longest travel ending at ``b`` (≤ ``t_max``) that leaves every strong
-    accent's key motion free (the planner never lets a travel swallow them)."""
-    t, blocked = t_max, None
-    while t > 0:
-        hit = [c for s, e, c in key_spans if s < b and e > b - t]
-        if not hit:
-            break
-        blocked = hit[0]
-        t -= 1
-    return t, blocked
-
-
-def reachable_transition(
-    here: np.ndarray, tries: list[list[Formation]], stage: Stage, reach_m: float
-) -> tuple[Transition | None, int, int]:
-    """METHOD eq. (1) among the candidates whose longest path is within ``reach_m`` and that keep every
-    guarantee (no crossing, clearance, nobody hidden on arrival): the best candidate that fails is
-    dropped and eq. (1) asked again, first on ``tries[0]``, then on the wider lists. No small shifts are
-    searched: a formation stands where the choreographer placed it. Returns (transition, number of
-    candidates in its list, index of that list) or (None, 0, len(tries))."""
-    for i, cands in enumerate(tries):
-        left = list(cands)
-        while left:
-            tr = plan_transition(here, left, stage, shift_m=0.0)
-            if float(tr.longest_distance_m) <= reach_m and acceptable(tr, stage):
-                return tr, len(cands), i
-            gone = tr.formation.pattern
-            rest = [c for c in left if c.pattern != gone]
-            if len(rest) == len(left):
-                break
-            left = rest
-    return None, 0, len(tries)
 
 
 def strong_key_spans(
@@ -148,10 +75,12 @@ def choose_formations(designs: list[SectionDesign], ctx: PlanContext) -> Formati
         return choose_with_pins(chooser, designs, ctx)
     chooser.open(designs[0])
     previous_start = 0
-    for d in designs[1:]:
+    for i, d in enumerate(designs[1:], 1):
         # `entered`: where the section before this one began
         entered, previous_start = previous_start, d.start_count
-        chooser.change_at(d, entered)
+        if not chooser.yields_to(d, designs[i + 1] if i + 1 < len(designs) else None):
+            chooser.change_at(d, entered)
+        chooser.step_out_within(d)
     return chooser.result()
 
 
@@ -206,9 +135,68 @@ class _Chooser:
         self.decisions.append(
             Decision(0, 0, "formation", f"opening formation {first.name}; {d0.shape_rule}{where}")
         )
+        self.feature_opening(d0)
         self.centre.record(np.asarray(self.current.positions, dtype=float), self.stage)
         if d0.texture.label in self.repeat_labels:
             self.hook_formation[d0.texture.label] = first
+
+    def feature_opening(self, d0: SectionDesign) -> None:
+        """A song that opens on a featured section (a chorus) opens with its front-centre dancer (or
+        duo) stepped out in front of the group (:func:`~gunbu.choreo.staging.featured_opening`)."""
+        out = featured_opening(self.current, d0.texture.label, self.stage, self.rules)
+        if out is not None:
+            self.current, who, why = out
+            self.spans[-1] = (0, self.current, f"{self.spans[-1][2]}; featured")
+            self.centre.featured[list(who)] += 1
+            self.featured_at[0] = who
+            self.decisions.append(Decision(0, d0.end_count, "featured", why, who))
+
+    def step_out_within(self, d: SectionDesign) -> None:
+        """While the song has featured nobody, a featured section whose change featured nobody (held, or
+        no room on arrival) has its front-centre dancer step out later in it (on an eight when the
+        accents let the travel end there, else on the first count they do), once the formation has
+        stood its time, leaving them at least an eight out in front."""
+        if d.texture.label not in self.rules.formation.audience.featured_labels or self.featured_at:
+            return
+        eights = {int(x.start_count) for x in self.music.eights}
+        first = max(self.held_since + self.min_hold + self.min_travel, d.start_count + 1)
+        for e in sorted(range(first, d.end_count - 7), key=lambda c: (c not in eights, c)):
+            room = min(e - self.held_since - self.min_hold, self.max_travel)
+            t_free, _ = free_travel_counts(e, room, self.key_spans)
+            reach_m = t_free * self.step_m * (1.0 + self.rules.travel.step_tolerance)
+            out = step_out_in_place(self.current, self.stage, self.rules, reach_m)
+            if t_free < self.min_travel or out is None:
+                continue
+            tr, who, why = out
+            self.centre.record(tr.end, self.stage)
+            self.centre.featured[list(who)] += 1
+            self.featured_at[e] = who
+            self.decisions.append(Decision(e, d.end_count, "featured", f"{d.texture.label}: {why}", who))
+            sub = replace(d, texture=replace(d.texture, start_count=e))
+            rng = rng_for(self.seed, "formation", d.key, e)
+            self.travel(sub, tr, t_free, e, f"{tr.formation.name}: {why}", rng)
+            return
+
+    def yields_to(self, d: SectionDesign, nxt: SectionDesign | None) -> bool:
+        """Whether ``d`` keeps its formation so that the featured section ``nxt`` right after it can
+        change (a change at ``d`` would stand too short for ``nxt`` to change again, and the chorus,
+        where a dancer is featured, matters more); with the decision."""
+        featured = self.rules.formation.audience.featured_labels
+        if nxt is None or nxt.texture.label not in featured or d.texture.label in featured:
+            return False
+        need = self.min_hold + self.min_travel
+        if nxt.start_count - d.start_count >= need or d.start_count - self.held_since < need:
+            return False
+        if nxt.start_count - self.held_since < need or self.music.n_counts - nxt.start_count < self.min_hold:
+            return False
+        self.held(
+            d.start_count,
+            f"{d.texture.label} at count {d.start_count}: {self.current.name} kept, so the "
+            f"{nxt.texture.label} at count {nxt.start_count} can change (a change here would stand only "
+            f"{nxt.start_count - d.start_count} counts; a dancer is featured in the {nxt.texture.label}, "
+            "rules [formation.audience] featured_labels)",
+        )
+        return True
 
     def held(self, b: int, why: str) -> None:
         self.decisions.append(Decision(b, b, "held", why))

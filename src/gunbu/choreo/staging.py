@@ -18,8 +18,8 @@ from collections.abc import Sequence
 
 import numpy as np
 
-from gunbu.choreo.rules import Rules
-from gunbu.stage import Formation, Stage, Transition
+from gunbu.choreo.rules import Rules, WideRules
+from gunbu.stage import Formation, Stage, Transition, plan_transition
 from gunbu.stage.audience import (
     audience_ready,
     front_centre_places,
@@ -98,6 +98,40 @@ def stepped_out(f: Formation, stage: Stage, step_m: float) -> tuple[Formation, l
     if set(front_centre_places(g.positions, stage)) != set(places):
         return None
     return g, places
+
+
+def featured_opening(
+    f: Formation, label: str, stage: Stage, rules: Rules
+) -> tuple[Formation, tuple[int, ...], str] | None:
+    """``f`` with its front-centre dancer (or duo) stepped out when the song opens on a featured
+    section (rules ``[formation.audience] featured_labels``), the dancers and the reason; else None."""
+    au = rules.formation.audience
+    out = stepped_out(f, stage, au.featured_step_m) if label in au.featured_labels else None
+    if out is None:
+        return None
+    g, places = out
+    who = tuple(int(k) for k in places)
+    return g, who, f"{label}: {_names(who)} featured: step out front centre, the group frames them"
+
+
+def step_out_in_place(
+    f: Formation, stage: Stage, rules: Rules, reach_m: float
+) -> tuple[Transition, tuple[int, ...], str] | None:
+    """The front-centre dancer (or duo) of ``f`` stepping out where the group stands (the group
+    stepping back where the front of the stage is short): the change, the dancers and the reason;
+    None when that breaks a guarantee or is out of ``reach_m``."""
+    out = stepped_out(f, stage, rules.formation.audience.featured_step_m)
+    if out is None or "~featured" in f.name:
+        return None
+    g, places = out
+    here = np.asarray(f.positions, dtype=float)
+    tr = plan_transition(here, [g], stage, shift_m=0.0)
+    if not acceptable(tr, stage) or float(tr.longest_distance_m) > reach_m:
+        return None
+    who = _standing_on(tr.end, g.positions[places])
+    if not who:
+        return None
+    return tr, who, f"{_names(who)} featured: step out front centre where the group stands, which frames them"
 
 
 class Centre:
@@ -225,3 +259,82 @@ def design_timing(
             if out is not None:
                 return out, kind, t, (turn + i + 1) % k
     return tr, "together", counts, turn
+
+
+def widened(pool: list[Formation], stage: Stage, n: int, wide: WideRules) -> list[Formation]:
+    """A few dancers' patterns scaled up to use the stage (rules.toml [formation.wide])."""
+    if n > wide.max_dancers or n < 2:
+        return pool
+    half_w = wide.stage_share * float(stage.width_m) / 2
+    half_d = wide.stage_share * float(stage.depth_m) / 2
+    out = []
+    for f in pool:
+        p = np.asarray(f.positions, dtype=float)
+        c = (p.max(axis=0) + p.min(axis=0)) / 2
+        ext = np.abs(p - c).max(axis=0)
+        limits = [lim / e for lim, e in ((half_w, ext[0]), (half_d, ext[1])) if e > 1e-6]
+        scale = min([wide.max_scale, *limits]) if limits else 1.0
+        if scale > wide.min_scale:
+            f = f.with_positions(c + (p - c) * scale)
+        out.append(f)
+    return out
+
+
+def reachable_transition(
+    here: np.ndarray, tries: list[list[Formation]], stage: Stage, reach_m: float
+) -> tuple[Transition | None, int, int]:
+    """METHOD eq. (1) among the candidates whose longest path is within ``reach_m`` and that keep every
+    guarantee (no crossing, clearance, nobody hidden on arrival): the best candidate that fails is
+    dropped and eq. (1) asked again, first on ``tries[0]``, then on the wider lists. No small shifts are
+    searched: a formation stands where the choreographer placed it. Returns (transition, number of
+    candidates in its list, index of that list) or (None, 0, len(tries))."""
+    for i, cands in enumerate(tries):
+        left = list(cands)
+        while left:
+            tr = plan_transition(here, left, stage, shift_m=0.0)
+            if float(tr.longest_distance_m) <= reach_m and acceptable(tr, stage):
+                return tr, len(cands), i
+            gone = tr.formation.pattern
+            rest = [c for c in left if c.pattern != gone]
+            if len(rest) == len(left):
+                break
+            left = rest
+    return None, 0, len(tries)
+
+
+def free_travel_counts(b: int, t_max: int, key_spans: list[tuple[int, int, int]]) -> tuple[int, int | None]:
+    """(counts, blocking accent): the longest travel ending at ``b`` (≤ ``t_max``) that leaves every strong
+    accent's key motion free (the planner never lets a travel swallow them)."""
+    t, blocked = t_max, None
+    while t > 0:
+        hit = [c for s, e, c in key_spans if s < b and e > b - t]
+        if not hit:
+            break
+        blocked = hit[0]
+        t -= 1
+    return t, blocked
+
+
+def same_places(a: np.ndarray, b: np.ndarray, tol_m: float) -> bool:
+    """True when every place of ``a`` has a place of ``b`` within ``tol_m`` (the same picture on stage)."""
+    if a.shape != b.shape:
+        return False
+    d = np.linalg.norm(a[:, None, :] - b[None, :, :], axis=2)
+    return bool((d.min(axis=1) < tol_m).all() and (d.min(axis=0) < tol_m).all())
+
+
+def candidates(
+    pool: list[Formation], shapes: tuple[str, ...], rng: np.random.Generator, limit: int, exclude: str | None
+) -> list[Formation]:
+    """The patterns of ``pool`` (``gunbu.stage.patterns``) in any of ``shapes``' families (METHOD §3.3),
+    other than the pattern ``exclude`` when others are there."""
+    wanted = set(shapes)
+    cands = [f for f in pool if f.families & wanted] or list(pool)
+    # A pattern shifted or mirrored by the transition fix is still the same pattern.
+    others = [c for c in cands if c.pattern != exclude]
+    cands = others or cands
+    if len(cands) > limit:
+        # A seeded subset goes to eq. (1): seeds then give different, equally valid formations.
+        idx = sorted(rng.choice(len(cands), size=limit, replace=False).tolist())
+        cands = [cands[i] for i in idx]
+    return cands
