@@ -154,10 +154,11 @@ def test_a_song_opening_on_its_chorus_features_a_dancer_from_the_start(test_libr
     assert not hidden_mask(first.positions, stage).any()
 
 
-def test_a_chorus_right_after_a_short_section_still_changes_and_features(test_library, stage) -> None:  # noqa: ANN001
-    # The 8-count interlude is too short for a change there and another at the chorus: the formation
-    # stays through it, so the chorus changes (and features a dancer).
-    song = [("intro", 16), ("A", 32), ("interlude", 8), ("chorus", 32), ("outro", 16)]
+def test_a_chorus_that_cannot_change_on_its_first_count_changes_later_in_it(test_library, stage) -> None:  # noqa: ANN001
+    # The formation of A (from count 24) has stood too short to change again when the chorus starts
+    # (count 40): the chorus changes later in it, on an eight, and features a dancer.
+    song = [("intro", 24), ("A", 16), ("chorus", 48), ("outro", 16)]
     p = plan(make_music(120, song, intensity=0.6), 7, test_library, stage, seed=0)
-    assert any(d.rule == "held" and "so the chorus at count 56 can change" in d.reason for d in p.decisions)
-    assert any(f.featured and 56 <= f.start_count < 88 for f in p.formations)
+    assert any(d.rule == "held" and "chorus at count 40" in d.reason for d in p.decisions)
+    late = [f for f in p.formations if 40 < f.start_count < 88]
+    assert late and late[0].start_count % 8 == 0 and any(f.featured for f in late)

@@ -75,11 +75,13 @@ def choose_formations(designs: list[SectionDesign], ctx: PlanContext) -> Formati
         return choose_with_pins(chooser, designs, ctx)
     chooser.open(designs[0])
     previous_start = 0
-    for i, d in enumerate(designs[1:], 1):
+    for d in designs[1:]:
         # `entered`: where the section before this one began
         entered, previous_start = previous_start, d.start_count
-        if not chooser.yields_to(d, designs[i + 1] if i + 1 < len(designs) else None):
-            chooser.change_at(d, entered)
+        before = len(chooser.transitions)
+        chooser.change_at(d, entered)
+        if len(chooser.transitions) == before:
+            chooser.late_change(d, entered)
         chooser.step_out_within(d)
     return chooser.result()
 
@@ -151,6 +153,27 @@ class _Chooser:
             self.featured_at[0] = who
             self.decisions.append(Decision(0, d0.end_count, "featured", why, who))
 
+    def late_change(self, d: SectionDesign, entered: int) -> None:
+        """A featured section (the chorus) that could not change on its first count (an accent in the
+        way, the formation stood too short) changes later in it: on the first eight (else count) where
+        the travel is free and the new formation still stands its time in the section."""
+        if d.texture.label not in self.rules.formation.audience.featured_labels:
+            return
+        eights = {int(x.start_count) for x in self.music.eights}
+        first = max(self.held_since + self.min_hold + self.min_travel, d.start_count + 1)
+        best, kept = self.min_travel - 1, len(self.decisions)
+        for e in sorted(range(first, d.end_count - self.min_hold + 1), key=lambda c: (c not in eights, c)):
+            t_free = free_travel_counts(
+                e, min(e - self.held_since - self.min_hold, self.max_travel), self.key_spans
+            )[0]
+            if t_free <= best:
+                continue  # no more reach than a count already tried
+            best, before = t_free, len(self.transitions)
+            self.change_at(replace(d, texture=replace(d.texture, start_count=e)), entered)
+            if len(self.transitions) > before:
+                return
+            del self.decisions[kept:]  # the section's own held decision says why it kept its formation
+
     def step_out_within(self, d: SectionDesign) -> None:
         """While the song has featured nobody, a featured section whose change featured nobody (held, or
         no room on arrival) has its front-centre dancer step out later in it (on an eight when the
@@ -176,27 +199,6 @@ class _Chooser:
             rng = rng_for(self.seed, "formation", d.key, e)
             self.travel(sub, tr, t_free, e, f"{tr.formation.name}: {why}", rng)
             return
-
-    def yields_to(self, d: SectionDesign, nxt: SectionDesign | None) -> bool:
-        """Whether ``d`` keeps its formation so that the featured section ``nxt`` right after it can
-        change (a change at ``d`` would stand too short for ``nxt`` to change again, and the chorus,
-        where a dancer is featured, matters more); with the decision."""
-        featured = self.rules.formation.audience.featured_labels
-        if nxt is None or nxt.texture.label not in featured or d.texture.label in featured:
-            return False
-        need = self.min_hold + self.min_travel
-        if nxt.start_count - d.start_count >= need or d.start_count - self.held_since < need:
-            return False
-        if nxt.start_count - self.held_since < need or self.music.n_counts - nxt.start_count < self.min_hold:
-            return False
-        self.held(
-            d.start_count,
-            f"{d.texture.label} at count {d.start_count}: {self.current.name} kept, so the "
-            f"{nxt.texture.label} at count {nxt.start_count} can change (a change here would stand only "
-            f"{nxt.start_count - d.start_count} counts; a dancer is featured in the {nxt.texture.label}, "
-            "rules [formation.audience] featured_labels)",
-        )
-        return True
 
     def held(self, b: int, why: str) -> None:
         self.decisions.append(Decision(b, b, "held", why))
