@@ -162,3 +162,5 @@ def test_a_chorus_that_cannot_change_on_its_first_count_changes_later_in_it(test
     assert any(d.rule == "held" and "chorus at count 40" in d.reason for d in p.decisions)
     late = [f for f in p.formations if 40 < f.start_count < 88]
     assert late and late[0].start_count % 8 == 0 and any(f.featured for f in late)
+    assert late[0].formation.pattern != p.formations[1].formation.pattern  # a change, not a step out
+    assert "downstage" in late[0].formation.name  # where the chorus stands (rules [formation.audience.depth])
