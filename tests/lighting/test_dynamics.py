@@ -44,3 +44,33 @@ def test_the_chorus_is_lit_brighter_than_the_verse_by_a_fifth() -> None:
     assert _mean_in(tracks, m, intro.start_count, intro.end_count) < _mean_in(
         tracks, m, chorus.start_count, chorus.end_count
     )
+
+
+def test_only_the_loudest_choruses_are_the_peak_when_most_of_the_song_is_chorus():
+    # Four of five sections labelled chorus: only the loudest, up to peak_share of the song, get the
+    # full level; the quieter "choruses" are lit by their intensity like the rest.
+    from gunbu.lighting.dynamics import DYNAMICS, section_levels
+    from gunbu.music.model import MusicAnalysis, Section
+
+    labels = ["A", "chorus", "chorus", "chorus", "chorus"]
+    inten = [0.5, 0.6, 0.9, 0.55, 0.65]
+    n, c = 40, 8
+    secs = tuple(
+        Section(lab, i * c * 0.5, (i + 1) * c * 0.5, i * c, (i + 1) * c) for i, lab in enumerate(labels)
+    )
+    music = MusicAnalysis(
+        duration_s=n * 0.5,
+        tempo_bpm=120.0,
+        counts_s=tuple(i * 0.5 for i in range(n)),
+        downbeats_s=(),
+        eights=(),
+        sections=secs,
+        accents=(),
+        repetitions=(),
+        intensity=tuple(v for v in inten for _ in range(c)),
+    )
+    level = section_levels(music)
+    assert DYNAMICS.peak_share < 0.4
+    assert level[2] == 1.0  # the loudest chorus
+    assert all(level[i] <= 1.0 - DYNAMICS.peak_gap + 1e-9 for i in (0, 1, 3, 4))
+    assert level[4] > level[1] > level[3]  # the others by their intensity

@@ -6,7 +6,9 @@ in its verses). A lighting designer sets the levels of the whole song first: the
 the top, the quietest passages darkest, and the light building into the chorus. Here each section's
 measured mean brightness (all spots, per count) is scaled to its level, which is set by the rank of
 the section's music intensity between ``floor`` and 1 (a chorus at 1, every other section at most
-``1 - peak_gap``), with the last counts before a chorus ramping up to it. Numbers in
+``1 - peak_gap``), with the last counts before a chorus ramping up to it. The peak is at most
+``peak_share`` of the song: where the analysis labels more of it chorus (seen on the RWC songs where
+the human choruses were not the brightest), only the loudest chorus sections get the peak. Numbers in
 ``data/lighting/dynamics.toml``.
 """
 
@@ -27,6 +29,7 @@ class DynamicsParams:
     floor: float
     peak_labels: tuple[str, ...]
     peak_gap: float
+    peak_share: float
     build_counts: int
     max_gain: float
     min_gain: float
@@ -46,11 +49,26 @@ def section_levels(music: MusicAnalysis, p: DynamicsParams = DYNAMICS) -> np.nda
     m = np.asarray(means)
     order = np.argsort(np.argsort(m, kind="stable"), kind="stable")
     rank = order / max(len(m) - 1, 1)
-    peak = np.array([s.label in p.peak_labels for s in music.sections])
+    peak = peak_sections(music, m, p)
     top = 1.0 - p.peak_gap if peak.any() else 1.0
     level = p.floor + (top - p.floor) * rank
     level[peak] = 1.0
     return level
+
+
+def peak_sections(music: MusicAnalysis, means: np.ndarray, p: DynamicsParams = DYNAMICS) -> np.ndarray:
+    """Which sections are lit as the peak: the peak-labelled ones (the chorus), loudest first, up to
+    ``peak_share`` of the song (the loudest always). Where the analysis calls much of a song chorus,
+    only its loudest parts get the full look; the others are lit by their intensity like the rest."""
+    size = np.array([max(int(s.end_count) - int(s.start_count), 0) for s in music.sections], dtype=float)
+    labelled = [i for i, s in enumerate(music.sections) if s.label in p.peak_labels]
+    peak = np.zeros(len(size), dtype=bool)
+    used, budget = 0.0, p.peak_share * float(size.sum())
+    for i in sorted(labelled, key=lambda i: (-means[i], i)):
+        if used == 0.0 or used + size[i] <= budget:
+            peak[i] = True
+            used += size[i]
+    return peak
 
 
 def count_levels(music: MusicAnalysis, p: DynamicsParams = DYNAMICS) -> np.ndarray:
@@ -63,7 +81,7 @@ def count_levels(music: MusicAnalysis, p: DynamicsParams = DYNAMICS) -> np.ndarr
     for s, lv in zip(music.sections, levels, strict=True):
         b = int(s.start_count)
         a = max(0, b - p.build_counts)
-        if s.label in p.peak_labels and b > 0 and out[b - 1] < lv:
+        if lv >= 1.0 and b > 0 and out[b - 1] < lv:
             # rising count by count from the level before, to just under the peak on its last count
             out[a:b] = np.linspace(out[a], lv, b - a + 2)[1:-1]
     return out
