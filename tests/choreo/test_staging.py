@@ -142,3 +142,25 @@ def test_twelve_dancers_rotate_the_front_centre_pair_and_feature_a_duo(test_libr
     for f in featured:
         assert min(f.positions[k, 1] for k in f.featured) == pytest.approx(f.positions[:, 1].max())
         assert not hidden_mask(f.positions, stage).any()
+
+
+def test_a_song_opening_on_its_chorus_features_a_dancer_from_the_start(test_library, stage) -> None:  # noqa: ANN001
+    song = [("chorus", 32), ("A", 32), ("outro", 16)]
+    p = plan(make_music(120, song, intensity=0.6), 7, test_library, stage, seed=0)
+    first = p.formations[0]
+    assert first.start_count == 0 and first.featured
+    k = first.featured[0]
+    assert first.positions[k, 1] == pytest.approx(first.positions[:, 1].max())
+    assert not hidden_mask(first.positions, stage).any()
+
+
+def test_a_chorus_that_cannot_change_on_its_first_count_changes_later_in_it(test_library, stage) -> None:  # noqa: ANN001
+    # The formation of A (from count 24) has stood too short to change again when the chorus starts
+    # (count 40): the chorus changes later in it, on an eight, and features a dancer.
+    song = [("intro", 24), ("A", 16), ("chorus", 48), ("outro", 16)]
+    p = plan(make_music(120, song, intensity=0.6), 7, test_library, stage, seed=0)
+    assert any(d.rule == "held" and "chorus at count 40" in d.reason for d in p.decisions)
+    late = [f for f in p.formations if 40 < f.start_count < 88]
+    assert late and late[0].start_count % 8 == 0 and any(f.featured for f in late)
+    assert late[0].formation.pattern != p.formations[1].formation.pattern  # a change, not a step out
+    assert "downstage" in late[0].formation.name  # where the chorus stands (rules [formation.audience.depth])
