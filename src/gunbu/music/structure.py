@@ -232,6 +232,7 @@ def chorus_continues(
             and e_rel[i] >= float(p.chorus_follow_energy) * ch_e
         ):
             labels[i] = "chorus"
+            ch[i] = True
 
 
 def label_sections(
@@ -263,14 +264,19 @@ def label_sections(
     chorus = max(ids, key=lambda c: (score[c], -c))
     has_chorus = sum(clusters == chorus) >= 2
     labels: list[str | None] = [None] * k
+    # With a melody, the chorus is sung (issue 14): an instrumental member of its family (the
+    # backing of the chorus played as an intro or an ending) is not chorus.
+    sung = np.ones(k, bool) if lead is None else lead[:, 0] >= float(PARAMS.structure.chorus_follow_sung)
     if has_chorus:
         for i in range(k):
-            if clusters[i] == chorus:
+            if clusters[i] == chorus and sung[i]:
                 labels[i] = "chorus"
         if PARAMS.structure.chorus_two_phrases:
             _chorus_second_phrase(labels, clusters, chorus, lengths, e_rel)
     if has_chorus and lead is not None:
         chorus_continues(labels, lengths, e_rel, lead)
+    if lead is not None:
+        _unsung_sections(labels, sung)
     first_chorus = next((i for i in range(k) if labels[i] == "chorus"), k)
     # Intro/outro: the ends when they are not chorus material, or are quieter versions of it.
     if labels[0] is None or (e_rel[0] < 0.5 and k > 2 and lengths[0] <= np.median(lengths)):
@@ -307,6 +313,19 @@ def label_sections(
         names[c] = name
         labels[i] = name
     return [str(lbl) for lbl in labels]
+
+
+def _unsung_sections(labels: list[str | None], sung: np.ndarray) -> None:
+    """A verse is sung (issue 14): with a known melody, a section that is not chorus and in which
+    the melody sounds less than half the time is instrumental: intro before the first sung section,
+    outro after the last, interlude between (``labels`` marked in place)."""
+    k = len(labels)
+    if not sung.any():
+        return
+    first, last = int(np.argmax(sung)), k - 1 - int(np.argmax(sung[::-1]))
+    for i in range(k):
+        if labels[i] is None and not sung[i]:
+            labels[i] = "intro" if i < first else ("outro" if i > last else "interlude")
 
 
 def _chorus_second_phrase(
