@@ -271,7 +271,9 @@ def label_sections(
         for i in range(k):
             if clusters[i] == chorus and sung[i]:
                 labels[i] = "chorus"
-        if PARAMS.structure.chorus_two_phrases:
+        # Without a melody (recordings), material that follows every chorus and is as loud is
+        # its second phrase; with one, chorus_continues decides segment by segment.
+        if PARAMS.structure.chorus_two_phrases and lead is None:
             _chorus_second_phrase(labels, clusters, chorus, lengths, e_rel)
     if has_chorus and lead is not None:
         chorus_continues(labels, lengths, e_rel, lead)
