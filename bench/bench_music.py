@@ -48,8 +48,9 @@ from music_eval import (  # noqa: E402
     detection,
     structure_params,
     structure_scores,
+    sung_scores,
 )
-from pop909_eval import intervals_from_bounds, pop909_reference  # noqa: E402
+from pop909_eval import intervals_from_bounds, pop909_reference, pop909_tokens  # noqa: E402
 
 DATA = ROOT.parent / "shared" / "data" / "music"
 
@@ -197,6 +198,9 @@ def bench_pop909(per_song: bool, step: int = 1) -> dict:
             r[-1, 1] = max(r[-1, 1], e[-1, 1])
             row[f"f3_l{k}"] = detection(r, e, 3.0)
             row[f"f05_l{k}"] = detection(r, e, 0.5)
+            sung = [letter.isupper() for letter, _ in pop909_tokens(song, f"human_label{k}.txt")]
+            for key, value in sung_scores(r, sung, e, [s.label for s in m.sections]).items():
+                row[f"{key}_l{k}"] = value
             if k == 1:
                 base = pairs[0][1].copy()
                 base[0, 0], base[-1, 1] = r[0, 0], r[-1, 1]
@@ -204,6 +208,7 @@ def bench_pop909(per_song: bool, step: int = 1) -> dict:
                 row["base05_l1"] = detection(r, base, 0.5)
         rows.append(row)
     keys = ["f3_l1", "f05_l1", "f3_l2", "f05_l2", "base3_l1", "base05_l1"]
+    keys += ["sung_acc_l1", "sung_acc_l2", "inst_found_l1", "inst_found_l2"]
     mean = {k: float(np.nanmean([r.get(k, np.nan) for r in rows])) for k in keys}
     log(f"POP909 dev ({len(rows)} songs) mean: " + ", ".join(f"{k} {mean[k]:.3f}" for k in keys))
     return {"rows": rows, "mean": mean, "keys": keys}
@@ -355,6 +360,10 @@ def markdown(rwc: dict | None, pop: dict | None, speed: dict | None, per_song: b
             "|---|---|---|---|",
             f"| boundary F @ 3 s | {m['f3_l1']:.3f} | {m['f3_l2']:.3f} | {m['base3_l1']:.3f} |",
             f"| boundary F @ 0.5 s | {m['f05_l1']:.3f} | {m['f05_l2']:.3f} | {m['base05_l1']:.3f} |",
+            f"| sections sung / instrumental as the labels say (capitals: melody) "
+            f"| {m['sung_acc_l1']:.3f} | {m['sung_acc_l2']:.3f} | |",
+            f"| instrumental sections we call intro, bridge, interlude or outro "
+            f"| {m['inst_found_l1']:.3f} | {m['inst_found_l2']:.3f} | |",
             "",
             f"F @ 3 s (labelling 1) per song: median {np.nanmedian(f3):.2f}, quartiles "
             f"{np.nanpercentile(f3, 25):.2f}–{np.nanpercentile(f3, 75):.2f}.",

@@ -102,6 +102,22 @@ def section_scores(
     return {"ch_found": found, "ch_right": right, "label_acc": acc}
 
 
+def sung_scores(
+    ref: np.ndarray, ref_sung: Sequence[bool], est: np.ndarray, est_labels: Sequence[str]
+) -> dict[str, float]:
+    """Sung or instrumental per human section (POP909 writes melody phrases in capitals): ours is
+    sung where the larger part of the section is verse or chorus. ``sung_acc`` is the share of
+    sections right, ``inst_found`` the share of instrumental sections we call intro, bridge,
+    interlude or outro."""
+    ec = [label_class(x) for x in est_labels]
+    ours = [_majority((float(a), float(b)), est, ec) != "other" for a, b in ref]
+    inst = [i for i, s in enumerate(ref_sung) if not s]
+    return {
+        "sung_acc": float(np.mean([o == s for o, s in zip(ours, ref_sung, strict=True)])),
+        "inst_found": float(np.mean([not ours[i] for i in inst])) if inst else float("nan"),
+    }
+
+
 # ---------------------------------------------------------------------------------------- parameters
 @contextlib.contextmanager
 def structure_params(**changes: Any) -> Iterator[None]:

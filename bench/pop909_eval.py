@@ -13,12 +13,10 @@ def intervals_from_bounds(bounds: list[float]) -> np.ndarray:
     return np.column_stack([b[:-1], b[1:]])
 
 
-def pop909_reference(d: Path, label_file: str) -> tuple[np.ndarray, np.ndarray] | None:
-    """Human sections in seconds: label bars counted from the bar that melody.txt starts on.
-
-    Dai et al. re-aligned bars (see SOURCE.txt); melody.txt starts on label bar 1 with rests, so bar 1
-    begins (leading rests) 16ths before the MIDI's first melody note; bars then follow the MIDI beats.
-    """
+def pop909_tokens(d: Path, label_file: str) -> list[tuple[str, int]]:
+    """The labelling as (letter, bars) pairs: ``i4A4B8`` is intro 4 bars, A 4 bars, B 8 bars. Dai et
+    al. write phrases with the melody in capitals and instrumental ones (intro, bridge, outro) in
+    lower case."""
     tokens = []
     text = (d / label_file).read_text().strip()
     i = 0
@@ -30,6 +28,16 @@ def pop909_reference(d: Path, label_file: str) -> tuple[np.ndarray, np.ndarray] 
         if j > i + 1:
             tokens.append((letter, int(text[i + 1 : j])))
         i = j
+    return tokens
+
+
+def pop909_reference(d: Path, label_file: str) -> tuple[np.ndarray, np.ndarray] | None:
+    """Human sections in seconds: label bars counted from the bar that melody.txt starts on.
+
+    Dai et al. re-aligned bars (see SOURCE.txt); melody.txt starts on label bar 1 with rests, so bar 1
+    begins (leading rests) 16ths before the MIDI's first melody note; bars then follow the MIDI beats.
+    """
+    tokens = pop909_tokens(d, label_file)
     if not tokens:
         return None
     mel = np.loadtxt(d / "melody.txt", ndmin=2)
