@@ -77,7 +77,6 @@ class StructureParams:
     cluster_band: tuple[float, float]
     cluster_min_gap: float
     chorus_two_phrases: bool
-    chorus_unsung_floor: float
     chorus_follow_sung: float
     chorus_follow_register: float
     chorus_follow_energy: float

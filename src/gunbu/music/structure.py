@@ -197,10 +197,11 @@ def chorus_score(reps: int, mean_len: float, energy: float, sung: float | None =
     sections, squared: the loudest family wins over a quieter one repeated more, as verses A and B
     merged into one family would otherwise). With a known melody, ``sung`` (the share of the
     family's time in which it sounds) weighs the score: the chorus is sung, an instrumental riff
-    that returns between the verses is not (issue 14)."""
+    that returns between the verses is not (issue 14). The weight is the share itself: on the RWC
+    dev songs any floor under it from 0 to 0.5 chose the same families."""
     base = (reps - 1) * mean_len * energy**2
     if sung is not None:
-        base *= float(PARAMS.structure.chorus_unsung_floor) + sung
+        base *= sung
     return base
 
 
