@@ -82,3 +82,47 @@ def test_the_second_phrase_of_a_chorus_continues_it_but_a_verse_after_it_does_no
     # Without the melody the quieter first chorus B does not follow the chorus closely enough.
     assert label_sections(clusters, lengths, energy, 4)[2] != "chorus"
     assert labels[5] != "chorus" and labels[6] != "chorus"
+
+
+def test_a_family_holding_verse_and_chorus_keeps_only_its_high_part_as_chorus() -> None:
+    # intro, then twice verse A, verse B, chorus all in one family (sung, similar backing), an
+    # interlude between: three consecutive segments of one family are more than a chorus of two
+    # phrases, so the verses (sung 4 semitones lower) are not chorus.
+    clusters, lengths, energy, lead = _plan(
+        [
+            (0, 8, 0.2, 0.0, 0.0),
+            (1, 8, 0.8, 0.9, -2.0),
+            (1, 8, 0.8, 0.9, -1.5),
+            (1, 8, 0.9, 1.0, 2.5),
+            (2, 8, 0.6, 0.0, 0.0),
+            (1, 8, 0.8, 0.9, -2.0),
+            (1, 8, 0.8, 0.9, -1.5),
+            (1, 8, 0.9, 1.0, 2.5),
+        ]
+    )
+    labels = label_sections(clusters, lengths, energy, 4, lead)
+    assert [i for i, x in enumerate(labels) if x == "chorus"] == [3, 7]
+    # A chorus of two phrases in one family (runs of two), its second phrase lower, stays whole.
+    two = _plan(
+        [(0, 8, 0.2, 0.0, 0.0), (1, 8, 0.5, 0.9, -3.0), (2, 8, 0.9, 1.0, 2.5), (2, 8, 0.9, 1.0, 0.0)] * 2
+    )
+    labels = label_sections(*two[:3], 4, two[3])
+    assert [i for i, x in enumerate(labels) if x == "chorus"] == [2, 3, 6, 7]
+
+
+def test_verses_and_choruses_are_sung() -> None:
+    # An instrumental intro and the chorus's backing without the voice at the end are not chorus,
+    # and an instrumental break between the verses is not a verse.
+    clusters, lengths, energy, lead = _plan(
+        [
+            (0, 8, 0.7, 0.0, 0.0),  # the chorus's backing as an intro, unsung
+            (1, 8, 0.5, 0.9, -2.0),
+            (0, 8, 0.9, 1.0, 2.0),
+            (2, 8, 0.6, 0.1, 0.0),  # instrumental break
+            (1, 8, 0.5, 0.9, -2.0),
+            (0, 8, 0.9, 1.0, 2.0),
+            (0, 8, 0.8, 0.0, 0.0),  # the backing again, the voice gone: an outro
+        ]
+    )
+    labels = label_sections(clusters, lengths, energy, 4, lead)
+    assert labels == ["intro", "A", "chorus", "interlude", "A", "chorus", "outro"]

@@ -236,6 +236,41 @@ def chorus_continues(
             ch[i] = True
 
 
+def chorus_without_verse(
+    labels: list[str | None], members: np.ndarray, lengths: np.ndarray, lead: np.ndarray
+) -> None:
+    """A chorus family that holds the verse too (issue 14; RWC_P041: every sung section "chorus"):
+    a chorus is at most two phrases, so a family coming back as three or more consecutive segments
+    has verses in it. There the chorus is the high part: a member sung more than
+    ``chorus_follow_register`` semitones below the family's sung register is not chorus (the rule
+    by which a verse after a chorus does not continue it)."""
+    runs = np.diff(np.flatnonzero(np.diff(np.concatenate([[0], members.astype(int), [0]]))))[::2]
+    ch = np.array([lbl == "chorus" for lbl in labels])
+    if not ch.any() or runs.max(initial=0) < 3:
+        return
+    reg = float(np.average(lead[ch, 1], weights=lengths[ch]))
+    for i in np.flatnonzero(ch & (lead[:, 1] < reg - float(PARAMS.structure.chorus_follow_register))):
+        labels[i] = None
+
+
+def chorus_family(
+    clusters: np.ndarray, lengths: np.ndarray, e_rel: np.ndarray, lead: np.ndarray | None
+) -> int:
+    """The family with the highest :func:`chorus_score`. With a melody, a repeat is a return (sung
+    families of consecutive verse phrases do not outnumber the chorus); without one (recordings)
+    every segment counts."""
+    ids = sorted(set(int(c) for c in clusters))
+    score = {}
+    for c in ids:
+        m = clusters == c
+        reps = int(m.sum()) if lead is None else family_returns(m)
+        sung = None if lead is None else float(np.average(lead[m, 0], weights=lengths[m]))
+        score[c] = chorus_score(
+            reps, float(np.mean(lengths[m])), float(np.average(e_rel[m], weights=lengths[m])), sung
+        )
+    return max(ids, key=lambda c: (score[c], -c))
+
+
 def label_sections(
     clusters: np.ndarray,
     lengths: np.ndarray,
@@ -251,35 +286,25 @@ def label_sections(
         return ["A"]
     e = np.asarray(energy, dtype=float)
     e_rel = (e - e.min()) / (np.ptp(e) + 1e-9)
-    ids = sorted(set(int(c) for c in clusters))
-    score = {}
-    for c in ids:
-        m = clusters == c
-        # With a melody, a repeat is a return (sung families of consecutive verse phrases do not
-        # outnumber the chorus); without one (recordings) every segment counts.
-        reps = int(m.sum()) if lead is None else family_returns(m)
-        sung = None if lead is None else float(np.average(lead[m, 0], weights=lengths[m]))
-        score[c] = chorus_score(
-            reps, float(np.mean(lengths[m])), float(np.average(e_rel[m], weights=lengths[m])), sung
-        )
-    chorus = max(ids, key=lambda c: (score[c], -c))
+    chorus = chorus_family(clusters, lengths, e_rel, lead)
     has_chorus = sum(clusters == chorus) >= 2
     labels: list[str | None] = [None] * k
     # With a melody, the chorus is sung (issue 14): an instrumental member of its family (the
     # backing of the chorus played as an intro or an ending) is not chorus.
-    sung = np.ones(k, bool) if lead is None else lead[:, 0] >= float(PARAMS.structure.chorus_follow_sung)
+    is_sung = np.ones(k, bool) if lead is None else lead[:, 0] >= float(PARAMS.structure.chorus_follow_sung)
     if has_chorus:
         for i in range(k):
-            if clusters[i] == chorus and sung[i]:
+            if clusters[i] == chorus and is_sung[i]:
                 labels[i] = "chorus"
         # Without a melody (recordings), material that follows every chorus and is as loud is
         # its second phrase; with one, chorus_continues decides segment by segment.
         if PARAMS.structure.chorus_two_phrases and lead is None:
             _chorus_second_phrase(labels, clusters, chorus, lengths, e_rel)
     if has_chorus and lead is not None:
+        chorus_without_verse(labels, clusters == chorus, lengths, lead)
         chorus_continues(labels, lengths, e_rel, lead)
     if lead is not None:
-        _unsung_sections(labels, sung)
+        _unsung_sections(labels, is_sung)
     first_chorus = next((i for i in range(k) if labels[i] == "chorus"), k)
     # Intro/outro: the ends when they are not chorus material, or are quieter versions of it.
     if labels[0] is None or (e_rel[0] < 0.5 and k > 2 and lengths[0] <= np.median(lengths)):
