@@ -15,7 +15,9 @@ is computed alongside, so the numbers can be read against a trivial baseline.
 Issue 14: per-section measures (human chorus sections labelled chorus, our chorus sections that are
 human chorus, verse / chorus / other accuracy per human section) and a 5-fold cross-validation of
 the two structure parameters over the 50 songs, reporting the held-out folds, the training folds
-and the gap (bench/music_eval.py says how).
+and the gap (bench/music_eval.py says how). On POP909, whose labels write melody phrases in capitals
+and instrumental ones in lower case, the share of sections we call sung or instrumental as the
+labels do (verse or chorus vs intro, bridge, interlude, outro).
 """
 
 from __future__ import annotations
