@@ -197,10 +197,11 @@ def chorus_score(reps: int, mean_len: float, energy: float, sung: float | None =
     sections, squared: the loudest family wins over a quieter one repeated more, as verses A and B
     merged into one family would otherwise). With a known melody, ``sung`` (the share of the
     family's time in which it sounds) weighs the score: the chorus is sung, an instrumental riff
-    that returns between the verses is not (issue 14)."""
+    that returns between the verses is not (issue 14). The weight is the share itself: on the RWC
+    dev songs any floor under it from 0 to 0.5 chose the same families."""
     base = (reps - 1) * mean_len * energy**2
     if sung is not None:
-        base *= float(PARAMS.structure.chorus_unsung_floor) + sung
+        base *= sung
     return base
 
 
@@ -232,6 +233,42 @@ def chorus_continues(
             and e_rel[i] >= float(p.chorus_follow_energy) * ch_e
         ):
             labels[i] = "chorus"
+            ch[i] = True
+
+
+def chorus_without_verse(
+    labels: list[str | None], members: np.ndarray, lengths: np.ndarray, lead: np.ndarray
+) -> None:
+    """A chorus family that holds the verse too (issue 14; RWC_P041: every sung section "chorus"):
+    a chorus is at most two phrases, so a family coming back as three or more consecutive segments
+    has verses in it. There the chorus is the high part: a member sung more than
+    ``chorus_follow_register`` semitones below the family's sung register is not chorus (the rule
+    by which a verse after a chorus does not continue it)."""
+    runs = np.diff(np.flatnonzero(np.diff(np.concatenate([[0], members.astype(int), [0]]))))[::2]
+    ch = np.array([lbl == "chorus" for lbl in labels])
+    if not ch.any() or runs.max(initial=0) < 3:
+        return
+    reg = float(np.average(lead[ch, 1], weights=lengths[ch]))
+    for i in np.flatnonzero(ch & (lead[:, 1] < reg - float(PARAMS.structure.chorus_follow_register))):
+        labels[i] = None
+
+
+def chorus_family(
+    clusters: np.ndarray, lengths: np.ndarray, e_rel: np.ndarray, lead: np.ndarray | None
+) -> int:
+    """The family with the highest :func:`chorus_score`. With a melody, a repeat is a return (sung
+    families of consecutive verse phrases do not outnumber the chorus); without one (recordings)
+    every segment counts."""
+    ids = sorted(set(int(c) for c in clusters))
+    score = {}
+    for c in ids:
+        m = clusters == c
+        reps = int(m.sum()) if lead is None else family_returns(m)
+        sung = None if lead is None else float(np.average(lead[m, 0], weights=lengths[m]))
+        score[c] = chorus_score(
+            reps, float(np.mean(lengths[m])), float(np.average(e_rel[m], weights=lengths[m])), sung
+        )
+    return max(ids, key=lambda c: (score[c], -c))
 
 
 def label_sections(
@@ -249,28 +286,25 @@ def label_sections(
         return ["A"]
     e = np.asarray(energy, dtype=float)
     e_rel = (e - e.min()) / (np.ptp(e) + 1e-9)
-    ids = sorted(set(int(c) for c in clusters))
-    score = {}
-    for c in ids:
-        m = clusters == c
-        # With a melody, a repeat is a return (sung families of consecutive verse phrases do not
-        # outnumber the chorus); without one (recordings) every segment counts.
-        reps = int(m.sum()) if lead is None else family_returns(m)
-        sung = None if lead is None else float(np.average(lead[m, 0], weights=lengths[m]))
-        score[c] = chorus_score(
-            reps, float(np.mean(lengths[m])), float(np.average(e_rel[m], weights=lengths[m])), sung
-        )
-    chorus = max(ids, key=lambda c: (score[c], -c))
+    chorus = chorus_family(clusters, lengths, e_rel, lead)
     has_chorus = sum(clusters == chorus) >= 2
     labels: list[str | None] = [None] * k
+    # With a melody, the chorus is sung (issue 14): an instrumental member of its family (the
+    # backing of the chorus played as an intro or an ending) is not chorus.
+    is_sung = np.ones(k, bool) if lead is None else lead[:, 0] >= float(PARAMS.structure.chorus_follow_sung)
     if has_chorus:
         for i in range(k):
-            if clusters[i] == chorus:
+            if clusters[i] == chorus and is_sung[i]:
                 labels[i] = "chorus"
-        if PARAMS.structure.chorus_two_phrases:
+        # Without a melody (recordings), material that follows every chorus and is as loud is
+        # its second phrase; with one, chorus_continues decides segment by segment.
+        if PARAMS.structure.chorus_two_phrases and lead is None:
             _chorus_second_phrase(labels, clusters, chorus, lengths, e_rel)
     if has_chorus and lead is not None:
+        chorus_without_verse(labels, clusters == chorus, lengths, lead)
         chorus_continues(labels, lengths, e_rel, lead)
+    if lead is not None:
+        _unsung_sections(labels, is_sung)
     first_chorus = next((i for i in range(k) if labels[i] == "chorus"), k)
     # Intro/outro: the ends when they are not chorus material, or are quieter versions of it.
     if labels[0] is None or (e_rel[0] < 0.5 and k > 2 and lengths[0] <= np.median(lengths)):
@@ -307,6 +341,19 @@ def label_sections(
         names[c] = name
         labels[i] = name
     return [str(lbl) for lbl in labels]
+
+
+def _unsung_sections(labels: list[str | None], sung: np.ndarray) -> None:
+    """A verse is sung (issue 14): with a known melody, a section that is not chorus and in which
+    the melody sounds less than half the time is instrumental: intro before the first sung section,
+    outro after the last, interlude between (``labels`` marked in place)."""
+    k = len(labels)
+    if not sung.any():
+        return
+    first, last = int(np.argmax(sung)), k - 1 - int(np.argmax(sung[::-1]))
+    for i in range(k):
+        if labels[i] is None and not sung[i]:
+            labels[i] = "intro" if i < first else ("outro" if i > last else "interlude")
 
 
 def _chorus_second_phrase(
