@@ -125,6 +125,7 @@ class Plan:
     pins: list[PinNote] = field(default_factory=list)  # empty without edits
     names: dict[int, str] = field(default_factory=dict)  # dancer (0-based) -> the user's name for them
     _by_dancer: dict[int, list[MoveSlot]] = field(default_factory=dict, init=False, repr=False, compare=False)
+    _starts: dict[int, list[int]] = field(default_factory=dict, init=False, repr=False, compare=False)
 
     @property
     def n_counts(self) -> int:
@@ -139,11 +140,14 @@ class Plan:
             for lst in by.values():
                 lst.sort(key=lambda s: s.start_count)
             self._by_dancer = by
+            self._starts = {k: [s.start_count for s in lst] for k, lst in by.items()}
         return list(self._by_dancer.get(dancer, []))
 
     def slot_at(self, dancer: int, count: int) -> MoveSlot | None:
-        slots = self.slots_for(dancer)
-        i = bisect.bisect_right([s.start_count for s in slots], count) - 1
+        if not self._by_dancer:
+            self.slots_for(dancer)
+        slots = self._by_dancer.get(dancer, [])
+        i = bisect.bisect_right(self._starts.get(dancer, []), count) - 1
         if 0 <= i < len(slots) and slots[i].start_count <= count < slots[i].end_count:
             return slots[i]
         return None

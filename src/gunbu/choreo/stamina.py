@@ -195,19 +195,23 @@ class _Neighbours:
         self.tl = tl
         self.ending: dict[tuple[int, int], list[int]] = {}
         self.starting: dict[tuple[int, int], list[int]] = {}
+        self.by_dancer: dict[int, list[int]] = {}
         for j, o in enumerate(tl.slots):
             self.ending.setdefault((o.dancer, o.end_count), []).append(j)
             self.starting.setdefault((o.dancer, o.start_count), []).append(j)
+            self.by_dancer.setdefault(o.dancer, []).append(j)
+        for lst in self.by_dancer.values():
+            lst.sort(key=lambda j: tl.slots[j].start_count)
+
+    def slots_of(self, k: int) -> list[int]:
+        """Dancer ``k``'s slots (indices into ``tl.slots``) in time order, as they were indexed."""
+        return self.by_dancer.get(k, [])
 
     def of(self, i: int) -> tuple[str, ...]:
         """The moves the dancer of slot ``i`` dances right before and right after it."""
         s, slots = self.tl.slots[i], self.tl.slots
         near = self.ending.get((s.dancer, s.start_count), []) + self.starting.get((s.dancer, s.end_count), [])
         return tuple(sorted({slots[j].move for j in near}))
-
-
-def _slots_of(tl: Timeline, k: int) -> list[int]:
-    return sorted((i for i, s in enumerate(tl.slots) if s.dancer == k), key=lambda i: tl.slots[i].start_count)
 
 
 def _swap(tl: Timeline, i: int, new: str, why: str) -> Decision:
@@ -231,7 +235,7 @@ def _jump_budget(
     limit = sr.max_jump_share + 1e-9
     start = 0  # windows before this one were over the budget with nothing left to swap
     while True:
-        idx = _slots_of(tl, k)
+        idx = near.slots_of(k)
         mask = jump_counts(
             [(tl.slots[i].move, tl.slots[i].start_count, tl.slots[i].end_count) for i in idx],
             info,
@@ -293,7 +297,7 @@ def _jump_budget(
 def _breaths(tl: Timeline, k: int, swapper: _Swapper, sr: StaminaRules, near: _Neighbours) -> list[Decision]:
     info = swapper.info
     out: list[Decision] = []
-    idx = _slots_of(tl, k)
+    idx = near.slots_of(k)
     energy = np.zeros(tl.n_counts)
     for i in idx:
         s = tl.slots[i]
