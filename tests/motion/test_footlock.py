@@ -6,7 +6,7 @@ import numpy as np
 
 from gunbu.motion import SKELETON
 from gunbu.motion.blend import inertialize
-from gunbu.motion.footlock import lock_feet, runs
+from gunbu.motion.footlock import RELEASE_FRAMES, _ease, _lock_stretch, _targets, lock_feet, runs
 
 
 def _standing(frames: int) -> tuple[np.ndarray, np.ndarray]:
@@ -69,3 +69,31 @@ def test_inertialization_starts_at_the_previous_pose_and_ends_on_the_next_move()
     assert np.allclose(same, 1.0, atol=1e-9)
     assert np.allclose(np.abs(rot[-1, :, 3]), 1.0) and np.allclose(root[-1], 0.0)
     assert root[0, 0] == 0.1 and 0.0 < root[2, 0] < 0.1
+
+
+def _targets_one_by_one(ankle: np.ndarray, planted: np.ndarray) -> tuple[np.ndarray, ...]:
+    """The foot lock's targets stretch after stretch, each released into the frames after it: the
+    definition the vectorised ``_targets`` must reproduce to the bit."""
+    n = len(ankle)
+    target, weight, stepping = ankle.copy(), np.zeros(n), np.zeros(n, dtype=bool)
+    floor = np.ascontiguousarray(ankle[:, [0, 2]])
+    for a, b in runs(planted):
+        last = floor[_lock_stretch(target, weight, stepping, floor, a, b)]
+        r = min(RELEASE_FRAMES, n - b)
+        if r > 0:
+            u = _ease(r)[:, None]
+            target[b : b + r, [0, 2]] = (1.0 - u) * last[None, :] + u * floor[b : b + r]
+            weight[b : b + r] = np.maximum(weight[b : b + r], 1.0 - u[:, 0])
+    return target, weight, stepping
+
+
+def test_vectorised_targets_match_stretch_by_stretch():
+    rng = np.random.default_rng(7)
+    for trial in range(200):
+        frames = int(rng.integers(1, 300))
+        # Slow drifts (held in one place), fast ones (stepping) and planted masks of every density.
+        ankle = np.cumsum(rng.normal(scale=rng.choice([0.001, 0.01, 0.04]), size=(frames, 3)), axis=0)
+        planted = rng.random(frames) < rng.choice([0.3, 0.7, 0.95, 1.0])
+        got, want = _targets(ankle, planted), _targets_one_by_one(ankle, planted)
+        for g, w in zip(got, want, strict=True):
+            assert np.array_equal(g, w), trial

@@ -99,3 +99,22 @@ def test_fk_keeps_every_bone_length(n_frames, seed):
 def test_fk_rejects_mismatched_shapes_with_a_clear_error():
     with pytest.raises(InputError, match="fk needs"):
         SKELETON.fk(np.zeros((3, 3)), SKELETON.identity_rotations(2))
+
+
+def test_split_kinematics_is_forward_kinematics_to_the_bit():
+    """The bake shares one pose's orientations between dancers and re-solves only the legs: the
+    two halves (orientations, positions) and a partial recomputation give fk_matrices' numbers."""
+    from gunbu.motion.skeleton import reoriented
+
+    rng = np.random.default_rng(3)
+    rot, root = rng.normal(size=(50, SKELETON.n_joints, 4)), rng.normal(size=(50, 3))
+    glob = SKELETON.orientations(rot)
+    pos, mats = SKELETON.fk_matrices(root, rot)
+    assert np.array_equal(SKELETON.positions(root, glob).transpose(2, 0, 1), pos)
+    assert np.array_equal(glob.transpose(3, 0, 1, 2), mats)
+    legs = [SKELETON.index(n) for n in ("leftUpperLeg", "leftFoot", "rightLowerLeg")]
+    rot[:, legs] = rng.normal(size=(50, len(legs), 4))
+    pos, mats = SKELETON.fk_matrices(root, rot)
+    again = reoriented(SKELETON.parents, glob, rot, legs)
+    assert np.array_equal(SKELETON.positions(root, again).transpose(2, 0, 1), pos)
+    assert all(np.array_equal(again[j].transpose(2, 0, 1), mats[:, j]) for j in range(SKELETON.n_joints))

@@ -60,6 +60,10 @@ def _ease(n: int) -> np.ndarray:
 
 
 _EASES.update({n: _ease(n) for n in range(1, RELEASE_FRAMES + 1)})
+# _EASE_TABLE[r, i]: the i-th weight of the ease over r frames (rows for r = 1 .. RELEASE_FRAMES).
+_EASE_TABLE = np.zeros((RELEASE_FRAMES + 1, RELEASE_FRAMES))
+for _r in range(1, RELEASE_FRAMES + 1):
+    _EASE_TABLE[_r, :_r] = _EASES[_r]
 
 
 def segments(free: np.ndarray, radius: float) -> list[int]:
@@ -78,39 +82,79 @@ def segments(free: np.ndarray, radius: float) -> list[int]:
 
 def _targets(ankle: np.ndarray, planted: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Ankle targets (T, 3) for one foot, the weight (T,) of the lock in them, and the frames (T,)
-    where the foot steps from one planted place to the next (lifted, so not planted)."""
+    where the foot steps from one planted place to the next (lifted, so not planted).
+
+    Every planted stretch is worked out in order, each released into the frames after it (which
+    the next stretch, when it starts within them, takes over). The stretches whose foot stays
+    within reach of where it was put down (nearly all) are done all at once.
+    """
+    n = len(ankle)
     target = ankle.copy()
-    weight = np.zeros(len(ankle))
-    stepping = np.zeros(len(ankle), dtype=bool)
+    weight = np.zeros(n)
+    stepping = np.zeros(n, dtype=bool)
+    spans = runs(planted)
+    if not spans:
+        return target, weight, stepping
     floor = np.ascontiguousarray(ankle[:, [0, 2]])
-    for a, b in runs(planted):
-        free = floor[a:b]
-        cuts = [*segments(free, MAX_SLIDE_M), b - a]
-        for i, (s0, s1) in enumerate(zip(cuts[:-1], cuts[1:], strict=True)):
-            anchor = free[s0]
-            target[a + s0 : a + s1, 0], target[a + s0 : a + s1, 2] = anchor[0], anchor[1]
-            weight[a + s0 : a + s1] = 1.0
-            if i == 0:
-                continue
-            # The foot has been carried too far from its place (a join, the mark holding the
-            # dancer): it steps there — lifted, moved, put down — rather than sliding.
-            before = free[cuts[i - 1]]
-            r = min(RELEASE_FRAMES, max(1, (s1 - s0) // 2))
-            u = _ease(r)[:, None]
-            f = slice(a + s0, a + s0 + r)
-            target[f, 0] = (1.0 - u[:, 0]) * before[0] + u[:, 0] * anchor[0]
-            target[f, 2] = (1.0 - u[:, 0]) * before[1] + u[:, 0] * anchor[1]
-            lift = float(np.clip(0.45 * np.hypot(*(anchor - before)), 0.02, 0.08))
-            target[f, 1] += lift * np.sin(np.pi * np.arange(1, r + 1) / (r + 1))
-            stepping[f] = True
-        # Released: ease from the last planted place back into the move's own path.
-        last = free[cuts[-2]]
-        r = min(RELEASE_FRAMES, len(ankle) - b)
-        if r > 0:
-            u = _ease(r)[:, None]
-            target[b : b + r, [0, 2]] = (1.0 - u) * last[None, :] + u * floor[b : b + r]
-            weight[b : b + r] = np.maximum(weight[b : b + r], 1.0 - u[:, 0])
+    fx, fz = floor[:, 0], floor[:, 1]
+    a = np.array([s[0] for s in spans])
+    b = np.array([s[1] for s in spans])
+    run_of = np.repeat(np.arange(len(spans)), b - a)
+    start = np.repeat(a, b - a)
+    frames = start + (np.arange(len(run_of)) - np.repeat(np.cumsum(b - a) - (b - a), b - a))
+    far = np.hypot(fx[frames] - fx[start], fz[frames] - fz[start]) > MAX_SLIDE_M
+    multi = np.zeros(len(spans), dtype=bool)
+    multi[run_of[far]] = True
+    one = ~multi[run_of]
+    f, at = frames[one], start[one]
+    target[f, 0], target[f, 2], weight[f] = fx[at], fz[at], 1.0
+    last = a.copy()  # where each stretch's foot was last put down
+    for m in np.flatnonzero(multi):
+        last[m] = _lock_stretch(target, weight, stepping, floor, int(a[m]), int(b[m]))
+    # Released: ease from the last planted place back into the move's own path.
+    r = np.minimum(RELEASE_FRAMES, n - b)
+    for i in range(RELEASE_FRAMES):
+        on = r > i
+        g, u = b[on] + i, _EASE_TABLE[r[on], i]
+        weight[g] = np.maximum(weight[g], 1.0 - u)
+    in_run = np.zeros(n, dtype=bool)
+    in_run[frames] = True
+    gap = np.flatnonzero(~in_run & (np.arange(n) >= b[0]))
+    prev = np.searchsorted(b, gap, side="right") - 1
+    i = gap - b[prev]
+    on = i < r[prev]
+    gap, prev, i = gap[on], prev[on], i[on]
+    u = _EASE_TABLE[r[prev], i]
+    target[gap, 0] = (1.0 - u) * fx[last[prev]] + u * fx[gap]
+    target[gap, 2] = (1.0 - u) * fz[last[prev]] + u * fz[gap]
     return target, weight, stepping
+
+
+def _lock_stretch(
+    target: np.ndarray, weight: np.ndarray, stepping: np.ndarray, floor: np.ndarray, a: int, b: int
+) -> int:
+    """:func:`_targets` of one planted stretch [a, b) whose foot is carried out of reach: held at
+    each place it is put down, stepping between them. Returns the frame of the last place."""
+    free = floor[a:b]
+    cuts = [*segments(free, MAX_SLIDE_M), b - a]
+    for i, (s0, s1) in enumerate(zip(cuts[:-1], cuts[1:], strict=True)):
+        anchor = free[s0]
+        target[a + s0 : a + s1, 0], target[a + s0 : a + s1, 2] = anchor[0], anchor[1]
+        weight[a + s0 : a + s1] = 1.0
+        if i == 0:
+            continue
+        # The foot has been carried too far from its place (a join, the mark holding the
+        # dancer): it steps there — lifted, moved, put down — rather than sliding.
+        before = free[cuts[i - 1]]
+        r = min(RELEASE_FRAMES, max(1, (s1 - s0) // 2))
+        u = _ease(r)[:, None]
+        f = slice(a + s0, a + s0 + r)
+        target[f, 0] = (1.0 - u[:, 0]) * before[0] + u[:, 0] * anchor[0]
+        target[f, 2] = (1.0 - u[:, 0]) * before[1] + u[:, 0] * anchor[1]
+        lift = float(np.clip(0.45 * np.hypot(*(anchor - before)), 0.02, 0.08))
+        target[f, 1] += lift * np.sin(np.pi * np.arange(1, r + 1) / (r + 1))
+        stepping[f] = True
+    return a + cuts[-2]
 
 
 def lock_feet(
@@ -119,11 +163,18 @@ def lock_feet(
     rot: np.ndarray,
     planted: np.ndarray | None = None,
     known: np.ndarray | None = None,
+    orientations: np.ndarray | None = None,
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """(root, rotations, planted) with every planted stretch of each foot held in place; ``planted``
     (T, 2) left/right where ``known`` (T,), elsewhere found from the soles' height (the mask used is
-    returned). Frames where no foot is locked are unchanged."""
-    pos, glob = skeleton.fk_matrices(root, rot)
+    returned). Frames where no foot is locked are unchanged. ``orientations``: the global
+    orientations of ``rot`` (:meth:`Skeleton.orientations`) when already known (dancers dancing the
+    same rotations share them)."""
+    if orientations is None:
+        pos, glob = skeleton.fk_matrices(root, rot)
+    else:  # the same numbers, as views of the component-major arrays
+        pos = skeleton.positions(root, orientations).transpose(2, 0, 1)
+        glob = orientations.transpose(3, 0, 1, 2)
     by_height = planted_from_height(skeleton, pos, glob)
     if planted is None:
         planted = by_height

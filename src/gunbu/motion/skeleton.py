@@ -11,6 +11,7 @@ feet flat with the toes pointing +z. Rotations are local (relative to the parent
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -97,33 +98,89 @@ def forward_kinematics(
         return _fk_quaternions(parents, root, rot, trans)
     # Component-major layout: every matrix entry and coordinate is a contiguous (T,) row, so each
     # product is a few whole-array multiply-adds (a batched (T, 3, 3) matmul is five times slower).
-    local = quat.matrix_entries(rot.transpose(1, 0, 2))  # (3, 3, J, T)
-    glob = np.empty((n_joints, 3, 3, n_frames))
-    pos = np.empty((n_joints, 3, n_frames))
-    for j in range(n_joints):  # parents come before their children
-        p = int(parents[j])
-        if p < 0:
-            glob[j] = local[:, :, j]
-            pos[j] = root.T
-            continue
-        gp, lj = glob[p], local[:, :, j]
-        for i in range(3):
-            for k in range(3):
-                np.multiply(gp[i, 0], lj[0, k], out=glob[j, i, k])
-                glob[j, i, k] += gp[i, 1] * lj[1, k]
-                glob[j, i, k] += gp[i, 2] * lj[2, k]
-        np.copyto(pos[j], pos[p])
-        if trans.ndim == 3:
-            pos[j] += np.einsum("ikt,tk->it", gp, trans[:, j])
-            continue
-        # glob[p] @ offset over the offset's non-zero components only (bones run along one axis).
-        off = trans[j]
-        for c in np.nonzero(off)[0]:
-            pos[j] += gp[:, c] * off[c]
+    glob = orientations(parents, rot)
+    if trans.ndim == 3:
+        pos = np.empty((n_joints, 3, n_frames))
+        for j in range(n_joints):  # parents come before their children
+            p = int(parents[j])
+            if p < 0:
+                pos[j] = root.T
+                continue
+            np.copyto(pos[j], pos[p])
+            pos[j] += np.einsum("ikt,tk->it", glob[p], trans[:, j])
+    else:
+        pos = positions(parents, root, glob, trans)
     return (
         np.ascontiguousarray(pos.transpose(2, 0, 1)),
         np.ascontiguousarray(glob.transpose(3, 0, 1, 2)),
     )
+
+
+def _compose(gp: np.ndarray, lj: np.ndarray, out: np.ndarray) -> None:
+    """``out = gp @ lj`` for component-major (3, 3, T) matrices."""
+    for i in range(3):
+        for k in range(3):
+            np.multiply(gp[i, 0], lj[0, k], out=out[i, k])
+            out[i, k] += gp[i, 1] * lj[1, k]
+            out[i, k] += gp[i, 2] * lj[2, k]
+
+
+def orientations(parents: np.ndarray, rotations: np.ndarray) -> np.ndarray:
+    """Global orientations (J, 3, 3, T), component-major, of local quaternions (T, J, 4): the first
+    half of :func:`forward_kinematics`. They do not depend on where the root stands, so dancers who
+    dance the same rotations share them (gunbu.show.bake)."""
+    local = quat.matrix_entries(np.asarray(rotations, dtype=float).transpose(1, 0, 2))  # (3, 3, J, T)
+    n_joints = local.shape[2]
+    glob = np.empty((n_joints, 3, 3, local.shape[3]))
+    for j in range(n_joints):  # parents come before their children
+        p = int(parents[j])
+        if p < 0:
+            glob[j] = local[:, :, j]
+        else:
+            _compose(glob[p], local[:, :, j], glob[j])
+    return glob
+
+
+def reoriented(
+    parents: np.ndarray, glob: np.ndarray, rotations: np.ndarray, joints: Sequence[int]
+) -> list[np.ndarray]:
+    """:func:`orientations` after the local rotations of ``joints`` changed: those joints (and
+    every joint below one) computed again, every other joint's (3, 3, T) taken from ``glob``
+    (the same numbers as computing all of them again)."""
+    out = list(glob)
+    redo = set(joints)
+    for j in range(len(out)):  # parents before children
+        p = int(parents[j])
+        if j in redo or (p >= 0 and p in redo):
+            redo.add(j)
+            local = quat.matrix_entries(np.asarray(rotations[:, j], dtype=float))  # (3, 3, T)
+            if p < 0:
+                out[j] = local
+            else:
+                out[j] = np.empty_like(local)
+                _compose(out[p], local, out[j])
+    return out
+
+
+def positions(
+    parents: np.ndarray, root: np.ndarray, glob: np.ndarray | Sequence[np.ndarray], offsets: np.ndarray
+) -> np.ndarray:
+    """Global joint positions (J, 3, T), component-major, from the roots (T, 3), the global
+    orientations of :func:`orientations` and fixed offsets (J, 3): the second half of
+    :func:`forward_kinematics`."""
+    root = np.asarray(root, dtype=float)
+    pos = np.empty((len(parents), 3, root.shape[0]))
+    for j in range(len(parents)):  # parents come before their children
+        p = int(parents[j])
+        if p < 0:
+            pos[j] = root.T
+            continue
+        np.copyto(pos[j], pos[p])
+        # glob[p] @ offset over the offset's non-zero components only (bones run along one axis).
+        off, gp = offsets[j], glob[p]
+        for c in np.nonzero(off)[0]:
+            pos[j] += gp[:, c] * off[c]
+    return pos
 
 
 def _fk_quaternions(
@@ -184,6 +241,18 @@ class Skeleton:
         quaternions (x, y, z, w). See :func:`forward_kinematics`.
         """
         return self.fk_matrices(root_pos, rotations, quaternion_products)[0]
+
+    def orientations(self, rotations: np.ndarray) -> np.ndarray:
+        """Global orientations (J, 3, 3, T), component-major: see :func:`orientations`."""
+        return orientations(self.parents, rotations)
+
+    def positions(self, root_pos: np.ndarray, glob: np.ndarray | Sequence[np.ndarray]) -> np.ndarray:
+        """Global joint positions (J, 3, T), component-major: see :func:`positions`."""
+        return positions(self.parents, root_pos, glob, self.offsets_m)
+
+    def reoriented(self, glob: np.ndarray, rotations: np.ndarray, joints: Sequence[int]) -> list[np.ndarray]:
+        """``glob`` after the rotations of ``joints`` changed: see :func:`reoriented`."""
+        return reoriented(self.parents, glob, rotations, joints)
 
     def fk_matrices(
         self, root_pos: np.ndarray, rotations: np.ndarray, quaternion_products: bool = False

@@ -33,7 +33,8 @@ from gunbu.errors import InputError
 from gunbu.motion import SKELETON, Library, Skeleton
 from gunbu.motion.blend import DEFAULT_BLEND_COUNTS, angular_velocity, inertialize
 from gunbu.motion.footlock import lock_feet
-from gunbu.motion.ik import soles_of
+from gunbu.motion.ik import LEGS, soles_of
+from gunbu.motion.skeleton import SOLE_HEIGHT_M
 from gunbu.show.spacing import keep_bodies_apart, keep_on_stage
 from gunbu.show.timeline import (  # noqa: F401 - lerp_rotations and smoothstep re-exported
     MIN_TRAVEL_M,
@@ -259,18 +260,30 @@ def _marks(plan: Plan, dancer: int, reading: _Reading, base_xz: np.ndarray) -> n
     return xz
 
 
-# Every dancer's unlocked rotations are kept between the two passes up to this size (bytes); a
-# longer show reads them again in the second pass instead (issue 17: memory linear and bounded).
+# The unlocked rotations of every distinct pose (below) are kept between the two passes up to this
+# size (bytes); a longer show reads them again in the second pass instead (issue 17: memory linear
+# and bounded).
 KEEP_ROTATIONS_BYTES = 256 * 2**20
+
+# The joints the foot lock solves again (the legs); the rest of a pose's orientations stay as danced.
+_LEG_JOINTS = tuple(SKELETON.index(name) for leg in LEGS for name in leg[:3])
+_SOLE_JOINTS = tuple((SKELETON.index(name), SOLE_HEIGHT_M[name]) for leg in LEGS for name in leg[2:])
+
+
+def _pose_key(reading: _Reading) -> tuple[tuple[int, int, int], ...]:
+    """Dancers whose pieces are the same sources on the same counts dance the same pose (unison
+    and its fills): read once, their orientations composed once (issue 17: 64 dancers in unison)."""
+    return tuple((p.start_count, p.end_count, id(p.source)) for p in reading.timeline.pieces)
 
 
 def bake(plan: Plan, library: Library, fps: int = 30) -> BakedShow:
     """Bake ``plan`` (moves from ``library``) into every dancer's animation at ``fps``.
 
     Two passes over the dancers: the first reads every move and places every dancer (the spacing
-    needs them all), the second locks the feet and lifts the soles dancer by dancer. The rotations
-    are kept as float32 (the writers' precision is far coarser); the joint speeds behind the
-    energy come from the float64 pose.
+    needs them all), the second locks the feet and lifts the soles dancer by dancer. Dancers dancing
+    the same pose (the same sources on the same counts) read it, and compose its orientations, once.
+    The rotations are kept as float32 (the writers' precision is far coarser); the joint speeds
+    behind the energy come from the float64 pose.
     """
     if not (isinstance(fps, int | np.integer) and 1 <= int(fps) <= 240):
         raise InputError(f"--fps must be a whole number of frames per second between 1 and 240, got {fps!r}")
@@ -284,22 +297,28 @@ def bake(plan: Plan, library: Library, fps: int = 30) -> BakedShow:
     base_xz = plan_positions(plan, frame_counts)  # (F, N, 2)
     sources = Sources(library, music.tempo_bpm, fps)
     n, shape = plan.n_dancers, (n_frames, SKELETON.n_joints, 4)
-    keep = n * math.prod(shape) * 8 <= KEEP_ROTATIONS_BYTES
-    readings, roots, marks, contacts = [], [], [], []
+    readings = [_reading(plan, k, sources, frame_counts) for k in range(n)]
+    groups: dict[tuple[tuple[int, int, int], ...], list[int]] = {}
+    for k, reading in enumerate(readings):
+        groups.setdefault(_pose_key(reading), []).append(k)
+    keep = len(groups) * math.prod(shape) * 8 <= KEEP_ROTATIONS_BYTES
+    roots, marks, contacts = [np.empty(0)] * n, [np.empty(0)] * n, [(np.empty(0), np.empty(0))] * n
     unlocked: list[np.ndarray | None] = []
-    for k in range(n):
-        reading = _reading(plan, k, sources, frame_counts)
-        rot, root = reading.pose()
-        readings.append(reading)
+    for members in groups.values():
+        rot, root = readings[members[0]].pose()
         unlocked.append(rot if keep else None)
         del rot
-        xz = _marks(plan, k, reading, base_xz)
-        root[:, 0] += xz[:, 0]
-        root[:, 2] += xz[:, 1]
-        roots.append(root)
-        marks.append(xz)
-        contacts.append(reading.timeline.planted(reading.piece, reading.local))
+        first = readings[members[0]]
+        planted = first.timeline.planted(first.piece, first.local)
+        for k in members:
+            xz = _marks(plan, k, readings[k], base_xz)
+            roots[k] = root.copy()
+            roots[k][:, 0] += xz[:, 0]
+            roots[k][:, 2] += xz[:, 1]
+            marks[k] = xz
+            contacts[k] = planted
     root_all = np.stack(roots)
+    del roots
     stage = plan.stage
     radius = float(stage.body_radius_m)
     # 2 × body radius plus a hand's breadth: the metric's collision distance with a margin.
@@ -308,25 +327,19 @@ def bake(plan: Plan, library: Library, fps: int = 30) -> BakedShow:
     keep_on_stage(root_all, mark_all, stage.width_m / 2, stage.depth_m / 2, radius, half_count)
     keep_bodies_apart(root_all, mark_all, 2.0 * radius + 0.1, smooth_frames=half_count)
     rots = np.empty((n, *shape), dtype=np.float32)  # (N, F, J, 4), filled dancer by dancer (issue 16)
-    speed = np.zeros(max(n_frames - 1, 0))
-    for k in range(n):
-        # Planted feet stay planted through the joins and the spacing (gunbu.motion.footlock).
-        labels, known = contacts[k]
-        kept = unlocked[k]
-        rot = kept if kept is not None else readings[k].pose()[0]
+    speeds = np.zeros((n, max(n_frames - 1, 0)))
+    for g, members in enumerate(groups.values()):
+        kept = unlocked[g]
+        unlocked[g] = None
+        rot = kept if kept is not None else readings[members[0]].pose()[0]
         del kept
-        unlocked[k] = None
-        root, rot, used = lock_feet(SKELETON, root_all[k], rot, labels, known)
-        contacts[k] = (used, known)
-        rots[k] = rot
-        pos, lowest = joint_positions_and_soles(SKELETON, root, rot)
-        del rot
-        lift = np.maximum(0.0, -lowest)
-        root[:, 1] += lift
-        pos[..., 1] += lift[:, None]
-        root_all[k] = root
-        speed += joint_speed_sum(pos)
-        del pos
+        glob = SKELETON.orientations(rot)
+        for k in members:
+            speeds[k] = _lock_and_lift(k, rot, glob, root_all, rots, contacts)
+        del rot, glob
+    speed = np.zeros(max(n_frames - 1, 0))
+    for k in range(n):  # summed in dancer order, as always
+        speed += speeds[k]
     return BakedShow(
         fps=fps,
         times_s=times,
@@ -336,3 +349,32 @@ def bake(plan: Plan, library: Library, fps: int = 30) -> BakedShow:
         frame_counts=frame_counts,
         planted=np.stack([c[0] for c in contacts]),
     )
+
+
+def _lock_and_lift(
+    k: int,
+    rot: np.ndarray,
+    glob: np.ndarray,
+    root_all: np.ndarray,
+    rots: np.ndarray,
+    contacts: list[tuple[np.ndarray, np.ndarray]],
+) -> np.ndarray:
+    """Dancer ``k``'s feet locked (gunbu.motion.footlock) and soles lifted onto the floor, from the
+    pose ``rot`` and its orientations ``glob``; ``root_all``, ``rots`` and ``contacts`` are updated in
+    place. Returns the dancer's joint speeds (:func:`joint_speed_sum`)."""
+    labels, known = contacts[k]
+    root, new_rot, used = lock_feet(SKELETON, root_all[k], rot, labels, known, orientations=glob)
+    contacts[k] = (used, known)
+    rots[k] = new_rot
+    # Only the legs were solved again: every other joint keeps the pose's orientations.
+    legs = glob if new_rot is rot else SKELETON.reoriented(glob, new_rot, _LEG_JOINTS)
+    del new_rot
+    pos_cm = SKELETON.positions(root, legs)
+    lowest = np.minimum.reduce([pos_cm[j, 1] - legs[j][1, 1] * h for j, h in _SOLE_JOINTS])
+    pos = np.ascontiguousarray(pos_cm.transpose(2, 0, 1))
+    del pos_cm, legs
+    lift = np.maximum(0.0, -lowest)
+    root[:, 1] += lift
+    pos[..., 1] += lift[:, None]
+    root_all[k] = root
+    return joint_speed_sum(pos)
