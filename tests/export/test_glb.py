@@ -242,3 +242,25 @@ def test_the_section_camera_cuts_at_each_section_and_frames_every_dancer(tmp_pat
     assert report["issues"]["numErrors"] == 0, [
         m for m in report["issues"]["messages"] if m["severity"] == 0
     ][:5]
+
+
+def test_dancers_of_one_pose_share_their_tracks_and_the_bytes_stay(tmp_path: Path) -> None:
+    """Dancers dancing one pose (the bake's pose_of) have their shared joints' tracks computed once;
+    scene.glb is the same file as when every dancer's are computed."""
+    from dataclasses import replace
+
+    from gunbu.show.bake import SHARED_JOINTS
+
+    baked, plan = baked_from_arrays(3), small_plan(3)
+    rot = baked.rotations.copy()
+    shared = sorted(SHARED_JOINTS)
+    rot[2][:, shared] = rot[0][:, shared]
+    knee = SKELETON.index("leftLowerLeg")
+    assert knee not in SHARED_JOINTS
+    frames = rot.shape[1]
+    bend = np.linspace(0, 40, frames)[:, None]
+    rot[2][:, knee] = Rotation.from_euler("x", bend, degrees=True).as_quat()
+    baked = replace(baked, rotations=rot)
+    alone = write_glb(baked, plan, [], tmp_path / "alone.glb").read_bytes()
+    together = write_glb(replace(baked, pose_of=np.array([0, 1, 0])), plan, [], tmp_path / "shared.glb")
+    assert together.read_bytes() == alone

@@ -30,13 +30,14 @@ from gunbu.errors import InputError
 from gunbu.export.badges import badge_png
 from gunbu.export.glb_cameras import add_cameras
 from gunbu.export.glb_container import save_glb, save_glb_pieces  # noqa: F401 - save_glb for vrma
-from gunbu.export.keyframes import continuous_quaternions, quantize_quaternions, reduce_keyframes
+from gunbu.export.keyframes import Track, continuous_quaternions, reduce_keyframes, rotation_tracks
 from gunbu.export.mannequin import build_mannequin
 from gunbu.export.palette import dancer_label, hex_to_linear, mannequin_data
 from gunbu.lighting import LightTrack
 from gunbu.lighting.rig import beam_rotations, spot_by_id
 from gunbu.motion import SKELETON, Skeleton
 from gunbu.show import BakedShow
+from gunbu.show.bake import SHARED_JOINTS
 from gunbu.show.colors import dancer_color
 
 LIGHTS_EXT = "KHR_lights_punctual"
@@ -321,6 +322,7 @@ def _animate_dancer(
     root_pos: np.ndarray,
     rotations: np.ndarray,
     time_accessors: dict[bytes, int],
+    shared: tuple[dict[int, Track] | None, frozenset[int]] = (None, frozenset()),
 ) -> None:
     def time_accessor(keep: np.ndarray) -> int:
         key = np.packbits(keep).tobytes()
@@ -342,22 +344,13 @@ def _animate_dancer(
     channel(
         joint_nodes[0], "translation", keep_root, buf.accessor(root_pos[keep_root].astype(np.float32), g.VEC3)
     )
-    q = continuous_quaternions(rotations)
-    # Largest change of any component over the show, per joint (reduced over time first: 4x faster).
-    moving = np.nonzero(np.abs(q - q[0]).max(axis=0).max(axis=1) >= STILL_TOLERANCE)[0].tolist()
-    for j in range(len(joint_nodes)):
-        if j not in moving:
-            gltf.nodes[joint_nodes[j]].rotation = [float(v) for v in q[0, j] / np.linalg.norm(q[0, j])]
-    if not moving:
-        return
-    keep = reduce_keyframes(q[:, moving], rotation=True, tolerance=np.radians(ROTATION_TOLERANCE_DEG))
-    for i, j in enumerate(moving):
-        channel(
-            joint_nodes[j],
-            "rotation",
-            keep[i],
-            buf.accessor(quantize_quaternions(q[keep[i], j]), g.VEC4, normalized=True),
-        )
+    tracks = rotation_tracks(rotations, STILL_TOLERANCE, np.radians(ROTATION_TOLERANCE_DEG), *shared)
+    for j, (first, kept) in enumerate(tracks):
+        if kept is None:
+            gltf.nodes[joint_nodes[j]].rotation = [float(v) for v in first]
+    for j, (keep, kept) in enumerate(tracks):
+        if kept is not None:
+            channel(joint_nodes[j], "rotation", keep, buf.accessor(kept, g.VEC4, normalized=True))
 
 
 def _add_spot(gltf: g.GLTF2, track: LightTrack, light_index: int) -> int:
@@ -404,11 +397,15 @@ def _build_gltf(baked: BakedShow, plan: Plan, lights: list[LightTrack]) -> tuple
     anim = g.Animation(name="show", samplers=[], channels=[])
     time_accessors: dict[bytes, int] = {}
     shared = _SharedMannequin(buf, SKELETON)
+    caches: dict[int, dict[int, Track]] = {}  # per pose (gunbu.show.bake): the tracks its dancers share
     for k in range(n_dancers):
         root, joints = _add_dancer(
             gltf, buf, shared, SKELETON, k, baked.root_pos[k, 0], baked.rotations[k, 0]
         )
-        _animate_dancer(anim, buf, times, joints, gltf, baked.root_pos[k], baked.rotations[k], time_accessors)
+        _animate_dancer(
+            anim, buf, times, joints, gltf, baked.root_pos[k], baked.rotations[k], time_accessors,
+            (None if baked.pose_of is None else caches.setdefault(int(baked.pose_of[k]), {}), SHARED_JOINTS),
+        )  # fmt: skip
         scene_nodes.append(root)
 
     if lights:

@@ -85,6 +85,46 @@ def reduce_keyframes(values: np.ndarray, rotation: bool, tolerance: float) -> np
     return keep
 
 
+# One joint's rotation track: (rest quaternion (4,), None) for a joint that does not move, else (the
+# frames kept (F,), their SHORT quaternions (kept, 4)).
+Track = tuple[np.ndarray, np.ndarray | None]
+
+
+def rotation_tracks(
+    rotations: np.ndarray,
+    still: float,
+    tolerance: float,
+    cache: dict[int, Track] | None = None,
+    shared: frozenset[int] = frozenset(),
+) -> list[Track]:
+    """Every joint's track of one dancer's local rotations (F, J, 4): still when no component moves
+    ``still`` from the first frame, else its keyframes within ``tolerance`` (radians). ``cache`` holds
+    the tracks of the joints ``shared`` of a dancer dancing the same rotations there (the same pose
+    but for the legs the foot lock solved): they are taken from it, or put in it."""
+    n_joints = rotations.shape[1]
+    out: list[Track | None] = [None] * n_joints
+    todo = [j for j in range(n_joints) if cache is None or j not in cache]
+    if todo:
+        q = continuous_quaternions(rotations[:, todo])
+        # Largest change of any component over the show, per joint (reduced over time first: 4x faster).
+        moving = np.nonzero(np.abs(q - q[0]).max(axis=0).max(axis=1) >= still)[0]
+        for i, j in enumerate(todo):
+            out[j] = (q[0, i] / np.linalg.norm(q[0, i]), None)
+        if moving.size:
+            keep = reduce_keyframes(q[:, moving], rotation=True, tolerance=tolerance)
+            for r, i in enumerate(moving.tolist()):
+                out[todo[i]] = (keep[r], quantize_quaternions(q[keep[r], i]))
+    tracks: list[Track] = []
+    for j, t in enumerate(out):
+        if t is None:
+            assert cache is not None  # only a cached joint is left out above
+            t = cache[j]
+        elif cache is not None and j in shared:
+            cache[j] = t
+        tracks.append(t)
+    return tracks
+
+
 def quantize_quaternions(q: np.ndarray) -> np.ndarray:
     """Unit quaternions as normalized signed shorts (glTF: f = max(c / 32767, -1))."""
     q = q / np.linalg.norm(q, axis=-1, keepdims=True)

@@ -64,6 +64,9 @@ class BakedShow:
     energy_per_count: np.ndarray
     frame_counts: np.ndarray | None = None
     planted: np.ndarray | None = None  # (N, F, 2) feet planted: the moves' contact labels, else sole height
+    # (N,) the first dancer dancing each dancer's pose: their rotations are the same numbers but for
+    # the legs the foot lock solves (joints outside SHARED_JOINTS); None: not known
+    pose_of: np.ndarray | None = None
     _joint_cache: dict[int, np.ndarray] = field(default_factory=dict, repr=False, compare=False)
 
     @property
@@ -267,6 +270,8 @@ KEEP_ROTATIONS_BYTES = 256 * 2**20
 
 # The joints the foot lock solves again (the legs); the rest of a pose's orientations stay as danced.
 _LEG_JOINTS = tuple(SKELETON.index(name) for leg in LEGS for name in leg[:3])
+# The joints whose rotations dancers of one pose share to the bit (the writers compute them once).
+SHARED_JOINTS = frozenset(range(SKELETON.n_joints)) - frozenset(_LEG_JOINTS)
 _SOLE_JOINTS = tuple((SKELETON.index(name), SOLE_HEIGHT_M[name]) for leg in LEGS for name in leg[2:])
 
 
@@ -348,6 +353,7 @@ def bake(plan: Plan, library: Library, fps: int = 30) -> BakedShow:
         energy_per_count=_energy_from_speed(speed, n * SKELETON.n_joints, fps, frame_counts, music.n_counts),
         frame_counts=frame_counts,
         planted=np.stack([c[0] for c in contacts]),
+        pose_of=np.array([next(m[0] for m in groups.values() if k in m) for k in range(n)]),
     )
 
 
