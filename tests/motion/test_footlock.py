@@ -6,7 +6,7 @@ import numpy as np
 
 from gunbu.motion import SKELETON
 from gunbu.motion.blend import inertialize
-from gunbu.motion.footlock import RELEASE_FRAMES, _ease, _lock_stretch, _targets, lock_feet, runs
+from gunbu.motion.footlock import MAX_SLIDE_M, RELEASE_FRAMES, _ease, _targets, lock_feet, runs, segments
 
 
 def _standing(frames: int) -> tuple[np.ndarray, np.ndarray]:
@@ -78,7 +78,24 @@ def _targets_one_by_one(ankle: np.ndarray, planted: np.ndarray) -> tuple[np.ndar
     target, weight, stepping = ankle.copy(), np.zeros(n), np.zeros(n, dtype=bool)
     floor = np.ascontiguousarray(ankle[:, [0, 2]])
     for a, b in runs(planted):
-        last = floor[_lock_stretch(target, weight, stepping, floor, a, b)]
+        free = floor[a:b]
+        cuts = [*segments(free, MAX_SLIDE_M), b - a]
+        for i, (s0, s1) in enumerate(zip(cuts[:-1], cuts[1:], strict=True)):
+            anchor = free[s0]
+            target[a + s0 : a + s1, 0], target[a + s0 : a + s1, 2] = anchor[0], anchor[1]
+            weight[a + s0 : a + s1] = 1.0
+            if i == 0:
+                continue
+            before = free[cuts[i - 1]]  # carried out of reach: a step from there to here
+            r = min(RELEASE_FRAMES, max(1, (s1 - s0) // 2))
+            u = _ease(r)[:, None]
+            f = slice(a + s0, a + s0 + r)
+            target[f, 0] = (1.0 - u[:, 0]) * before[0] + u[:, 0] * anchor[0]
+            target[f, 2] = (1.0 - u[:, 0]) * before[1] + u[:, 0] * anchor[1]
+            lift = float(np.clip(0.45 * np.hypot(*(anchor - before)), 0.02, 0.08))
+            target[f, 1] += lift * np.sin(np.pi * np.arange(1, r + 1) / (r + 1))
+            stepping[f] = True
+        last = free[cuts[-2]]
         r = min(RELEASE_FRAMES, n - b)
         if r > 0:
             u = _ease(r)[:, None]

@@ -30,6 +30,8 @@ RELEASE_FRAMES = 6
 # A planted stretch whose foot moves further than this from its place (m) is a slide or a step along
 # the floor, danced as captured rather than held.
 MAX_SLIDE_M = 0.08
+# Frames :func:`segments` looks ahead before it looks at the whole rest of a stretch.
+SCAN_FRAMES = 32
 # How much of the toes' direction the knee's bend direction takes (enough to bend a straight leg).
 POLE_TOES = 0.05
 
@@ -73,8 +75,12 @@ def segments(free: np.ndarray, radius: float) -> list[int]:
     while True:
         # The first later frame out of reach of the last place, found over the whole rest at once.
         a = starts[-1]
-        d = free[a + 1 :] - free[a]
-        out = np.flatnonzero(np.hypot(d[:, 0], d[:, 1]) > radius)
+        # A foot carried off its place leaves it within a few frames: look there first.
+        for end in (a + 1 + SCAN_FRAMES, len(free)):
+            d = free[a + 1 : end] - free[a]
+            out = np.flatnonzero(np.hypot(d[:, 0], d[:, 1]) > radius)
+            if out.size:
+                break
         if out.size == 0:
             return starts
         starts.append(a + 1 + int(out[0]))
@@ -109,8 +115,8 @@ def _targets(ankle: np.ndarray, planted: np.ndarray) -> tuple[np.ndarray, np.nda
     f, at = frames[one], start[one]
     target[f, 0], target[f, 2], weight[f] = fx[at], fz[at], 1.0
     last = a.copy()  # where each stretch's foot was last put down
-    for m in np.flatnonzero(multi):
-        last[m] = _lock_stretch(target, weight, stepping, floor, int(a[m]), int(b[m]))
+    if multi.any():
+        last[multi] = _lock_stretches(target, weight, stepping, floor, a[multi], b[multi])
     # Released: ease from the last planted place back into the move's own path.
     r = np.minimum(RELEASE_FRAMES, n - b)
     for i in range(RELEASE_FRAMES):
@@ -130,31 +136,46 @@ def _targets(ankle: np.ndarray, planted: np.ndarray) -> tuple[np.ndarray, np.nda
     return target, weight, stepping
 
 
-def _lock_stretch(
-    target: np.ndarray, weight: np.ndarray, stepping: np.ndarray, floor: np.ndarray, a: int, b: int
-) -> int:
-    """:func:`_targets` of one planted stretch [a, b) whose foot is carried out of reach: held at
-    each place it is put down, stepping between them. Returns the frame of the last place."""
-    free = floor[a:b]
-    cuts = [*segments(free, MAX_SLIDE_M), b - a]
-    for i, (s0, s1) in enumerate(zip(cuts[:-1], cuts[1:], strict=True)):
-        anchor = free[s0]
-        target[a + s0 : a + s1, 0], target[a + s0 : a + s1, 2] = anchor[0], anchor[1]
-        weight[a + s0 : a + s1] = 1.0
-        if i == 0:
-            continue
-        # The foot has been carried too far from its place (a join, the mark holding the
-        # dancer): it steps there — lifted, moved, put down — rather than sliding.
-        before = free[cuts[i - 1]]
-        r = min(RELEASE_FRAMES, max(1, (s1 - s0) // 2))
-        u = _ease(r)[:, None]
-        f = slice(a + s0, a + s0 + r)
-        target[f, 0] = (1.0 - u[:, 0]) * before[0] + u[:, 0] * anchor[0]
-        target[f, 2] = (1.0 - u[:, 0]) * before[1] + u[:, 0] * anchor[1]
-        lift = float(np.clip(0.45 * np.hypot(*(anchor - before)), 0.02, 0.08))
-        target[f, 1] += lift * np.sin(np.pi * np.arange(1, r + 1) / (r + 1))
+def _lock_stretches(
+    target: np.ndarray,
+    weight: np.ndarray,
+    stepping: np.ndarray,
+    floor: np.ndarray,
+    a: np.ndarray,
+    b: np.ndarray,
+) -> np.ndarray:
+    """:func:`_targets` of the planted stretches [a, b) whose foot is carried out of reach: held at
+    each place it is put down, stepping between them. Returns the frame of each one's last place."""
+    s0: list[int] = []
+    s1: list[int] = []
+    before: list[int] = []
+    last = np.empty(len(a), dtype=int)
+    for m, (lo, hi) in enumerate(zip(a.tolist(), b.tolist(), strict=True)):
+        cuts = [*segments(floor[lo:hi], MAX_SLIDE_M), hi - lo]
+        s0 += [lo + c for c in cuts[:-1]]
+        s1 += [lo + c for c in cuts[1:]]
+        before += [-1] + [lo + c for c in cuts[:-2]]
+        last[m] = lo + cuts[-2]
+    start, end, prev = np.array(s0), np.array(s1), np.array(before)
+    fx, fz = floor[:, 0], floor[:, 1]
+    frames = np.repeat(start, end - start)
+    frames += np.arange(len(frames)) - np.repeat(np.cumsum(end - start) - (end - start), end - start)
+    at = np.repeat(start, end - start)
+    target[frames, 0], target[frames, 2], weight[frames] = fx[at], fz[at], 1.0
+    # The foot has been carried too far from its place (a join, the mark holding the dancer): it
+    # steps there — lifted, moved, put down — rather than sliding.
+    moved = prev >= 0
+    start, end, prev = start[moved], end[moved], prev[moved]
+    r = np.minimum(RELEASE_FRAMES, np.maximum(1, (end - start) // 2))
+    lift = np.clip(0.45 * np.hypot(fx[start] - fx[prev], fz[start] - fz[prev]), 0.02, 0.08)
+    for i in range(RELEASE_FRAMES):
+        on = r > i
+        f, u, p, q = start[on] + i, _EASE_TABLE[r[on], i], prev[on], start[on]
+        target[f, 0] = (1.0 - u) * fx[p] + u * fx[q]
+        target[f, 2] = (1.0 - u) * fz[p] + u * fz[q]
+        target[f, 1] += lift[on] * np.sin(np.pi * (i + 1) / (r[on] + 1))
         stepping[f] = True
-    return a + cuts[-2]
+    return last
 
 
 def lock_feet(
