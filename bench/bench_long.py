@@ -3,7 +3,8 @@
 The song is the built-in demo `long` (3 minutes) played over and over to just under the 20-minute
 limit (gunbu.limits.MAX_SONG_S). One ``gunbu generate --dancers 64 --no-audio`` runs in a child
 process; its wall and CPU time and its peak memory (the child's maximum resident set) are reported
-against the issue's targets: at most 60 s and 2 GB.
+against the issue's targets: at most 60 s and 2 GB. On a loaded machine the CPU time is the
+measure to compare (the table gives the load average).
 
     .venv/bin/python bench/bench_long.py [--dancers 64] [--minutes 19.8]
 """
@@ -76,6 +77,7 @@ def main() -> int:
         cmd = [sys.executable, "-m", "gunbu.cli", "-q", "generate", str(song), "--dancers", str(args.dancers)]
         cmd += ["--no-audio", "--out", str(Path(tmp) / "show")]
         print(f"bench_long: {length / 60:.1f}-minute song, {args.dancers} dancers …", file=sys.stderr)
+        load = os.getloadavg()[0]  # on a shared machine the wall time says more about the load
         before = resource.getrusage(resource.RUSAGE_CHILDREN)
         t0 = time.perf_counter()
         run = subprocess.run(cmd, capture_output=True, text=True)
@@ -97,6 +99,7 @@ def main() -> int:
     print(f"| CPU time (user + system, every process of the run) | {cpu:.1f} s | |")
     print(f"| peak memory (largest process's resident set) | {peak_gb:.2f} GB | ≤ {TARGET_GB:.0f} GB |")
     print(f"| output folder | {size_mb:.0f} MB | |")
+    print(f"| machine load (1-minute load average at the start, {os.cpu_count()} cores) | {load:.1f} | |")
     if not ok:
         print(f"\nstderr: `{run.stderr.strip()[:300]}`")
     return 0

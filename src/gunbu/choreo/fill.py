@@ -92,8 +92,9 @@ def fill_timeline(
 def _usage(tl: Timeline) -> dict[str, int]:
     """Danced counts per move (a move and its mirror together) over all dancers so far."""
     out: dict[str, int] = {}
-    for sl in tl.slots:
-        b = base_name(sl.move)
+    for sl in tl.slots:  # base_name inlined: this runs over every slot once per return of a hook
+        m = sl.move
+        b = m[: -len("_mirror")] if m.endswith("_mirror") else m
         out[b] = out.get(b, 0) + sl.end_count - sl.start_count
     return out
 
