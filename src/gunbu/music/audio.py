@@ -20,14 +20,14 @@ from scipy.ndimage import gaussian_filter1d, median_filter
 from gunbu.errors import InputError
 from gunbu.limits import MAX_SONG_S, check_samples, native_stderr_silenced, recording_seconds, too_long
 from gunbu.music.audio_events import audio_accents, audio_repetitions
+from gunbu.music.audio_structure import KNOBS, recording_sections
 from gunbu.music.bounds import eight_starts, sections_from_bounds
-from gunbu.music.features import pool
 from gunbu.music.model import Accent, Eight, MusicAnalysis, Section
 from gunbu.music.params import PARAMS
-from gunbu.music.structure import segment
 
 SR = 22050  # analysis rate: enough for cymbal bands up to 11 kHz
 HOP = 512  # ~23 ms frames
+CQT_BINS = 72  # six octaves from C1: bass to the top of a melody
 DANCE_BPM = PARAMS.grid.dance_bpm  # dancers count at roughly 70–140 per minute, as on the MIDI path
 
 
@@ -126,6 +126,7 @@ class AudioFrames:
     chroma: np.ndarray  # (12, F)
     mfcc: np.ndarray  # (13, F)
     times_s: np.ndarray  # (F,)
+    cqt_db: np.ndarray  # (72, F) constant-Q magnitude in dB, C1 to B6 (harmony for structure)
 
 
 def frame_features(rec: Recording) -> AudioFrames:
@@ -144,9 +145,13 @@ def frame_features(rec: Recording) -> AudioFrames:
     rms = librosa.feature.rms(S=stft, frame_length=2048, hop_length=HOP)[0]
     chroma = librosa.feature.chroma_stft(S=stft**2, sr=sr, hop_length=HOP)
     mfcc = librosa.feature.mfcc(S=log_mel, n_mfcc=13)
-    n = min(len(onset_env), stft.shape[1])
+    cqt = np.abs(librosa.cqt(y, sr=sr, hop_length=HOP, n_bins=CQT_BINS, bins_per_octave=12))
+    cqt_db = librosa.amplitude_to_db(cqt, ref=np.max)
+    n = min(len(onset_env), stft.shape[1], cqt.shape[1])
     times = librosa.frames_to_time(np.arange(n), sr=sr, hop_length=HOP)
-    return AudioFrames(onset_env[:n], high_flux[:n], low_flux[:n], rms[:n], chroma[:, :n], mfcc[:, :n], times)
+    return AudioFrames(
+        onset_env[:n], high_flux[:n], low_flux[:n], rms[:n], chroma[:, :n], mfcc[:, :n], times, cqt_db[:, :n]
+    )
 
 
 def dance_tempo(onset_env: np.ndarray) -> float:
@@ -239,6 +244,15 @@ def sync(x: np.ndarray, frame_times: np.ndarray, counts_s: np.ndarray, how: str 
     return out
 
 
+def _chroma_of(cqt_db: np.ndarray) -> np.ndarray:
+    """Chroma from beat-synchronous constant-Q dB (librosa.feature.chroma_cqt on the magnitudes)."""
+    import librosa
+
+    mag = librosa.db_to_amplitude(cqt_db)
+    value: np.ndarray = librosa.feature.chroma_cqt(C=mag, bins_per_octave=12, n_chroma=12)
+    return value
+
+
 def _robust01(x: np.ndarray) -> np.ndarray:
     if len(x) == 0:
         return x
@@ -250,21 +264,38 @@ def _robust01(x: np.ndarray) -> np.ndarray:
 
 
 def downbeat_phase(low_c: np.ndarray, chroma_c: np.ndarray, onset_c: np.ndarray) -> int:
-    """Which of four counts starts the bar: kick energy and harmonic change are strongest there."""
+    """Which of four counts starts the bar. Chords change at bar lines, so with the right phase the
+    counts of each bar share their harmony (the mean cosine similarity of the chroma of the bar's
+    counts is highest); kick energy, harmonic change and onsets on the first count break ties (a
+    chord every two counts or a kick on 1 and 3 leave phases two apart alike in one cue only)."""
     n = len(low_c)
     if n < 8:
         return 0
-    change = np.zeros(n)
     c = chroma_c / np.maximum(np.linalg.norm(chroma_c, axis=0, keepdims=True), 1e-9)
+    change = np.zeros(n)
     change[1:] = 1.0 - np.sum(c[:, 1:] * c[:, :-1], axis=0)
-    score = _robust01(low_c) + 0.7 * _robust01(change) + 0.3 * _robust01(onset_c)
-    return int(np.argmax([score[p::4].mean() for p in range(4)]))
+    accent = _robust01(low_c) + 0.7 * _robust01(change) + 0.3 * _robust01(onset_c)
+    pairs = [(i, j) for i in range(4) for j in range(i + 1, 4)]
+    hom, acc = np.zeros(4), np.zeros(4)
+    for p in range(4):
+        starts = np.arange(p, n - 3, 4)
+        hom[p] = np.mean([np.sum(c[:, starts + i] * c[:, starts + j], axis=0).mean() for i, j in pairs])
+        acc[p] = accent[p::4].mean()
+    score = hom / max(float(np.std(hom)), 1e-9) + KNOBS["w_db_accent"] * acc / max(float(np.std(acc)), 1e-9)
+    return int(np.argmax(score))
 
 
 def analyze_recording(rec: Recording, title: str = "") -> MusicAnalysis:
     """The ``gunbu.music/1`` analysis of a decoded recording."""
     frames = frame_features(rec)
     counts = track_counts(frames, rec.duration_s)
+    return analyze_frames(frames, counts, float(rec.duration_s), title or rec.path.stem, rec.path.name)
+
+
+def analyze_frames(
+    frames: AudioFrames, counts: np.ndarray, duration: float, title: str, source: str
+) -> MusicAnalysis:
+    """The analysis from a recording's frame features and its count grid (the tracked beats)."""
     n = len(counts)
     t = frames.times_s
     onset_c = sync(frames.onset_env[None, :], t, counts)[0]
@@ -286,29 +317,15 @@ def analyze_recording(rec: Recording, title: str = "") -> MusicAnalysis:
     energy = energy / energy.max() if n and energy.max() > 0 else energy
     min_counts = int(PARAMS.structure.min_counts)
     if n >= 2 * min_counts and len(bars) >= 2:
-        blocks = {
-            "chroma": pool(chroma_c.T, bars, n),
-            "timbre": pool(mfcc_c.T, bars, n),
-            "dynamics": np.column_stack(
-                [
-                    pool(loud, bars, n),
-                    pool(_robust01(onset_c), bars, n),
-                    pool(_robust01(np.log1p(high_c)), bars, n),
-                ]
-            ),
-        }
-        st = segment(
-            blocks,
-            pool(energy, bars, n),
-            max(1, min_counts // 4),
-            weights={"chroma": 1.0, "timbre": 1.0, "dynamics": 0.6},
+        dyn = np.column_stack([loud, _robust01(onset_c), _robust01(np.log1p(high_c))])
+        cqt_c = sync(frames.cqt_db, t, counts)
+        chroma_s = _chroma_of(cqt_c) if KNOBS["use_cqt_chroma"] else chroma_c
+        bounds, labels = recording_sections(
+            cqt_c, chroma_s, mfcc_c, dyn, energy, bars, max(1, min_counts // 4)
         )
-        bounds = [0] + [int(bars[b]) for b in st.bounds[1:-1]] + [n]
-        labels = list(st.labels)
     else:
         bounds, labels = [0, n], ["A"]
     eights = eight_starts(bounds, int(bars[0]), n)
-    duration = float(rec.duration_s)
 
     sections = sections_from_bounds(labels, bounds, counts, duration)
     accents = audio_accents(counts, high_c, rms_c, onset_c, eights, duration)
@@ -327,8 +344,8 @@ def analyze_recording(rec: Recording, title: str = "") -> MusicAnalysis:
         accents=tuple(accents),
         repetitions=tuple(reps),
         intensity=tuple(float(x) for x in energy),
-        title=title or rec.path.stem,
-        source=rec.path.name,
+        title=title,
+        source=source,
         extra={"front_end": "audio"},
     )
 
