@@ -20,14 +20,13 @@ from scipy.ndimage import gaussian_filter1d, median_filter
 from gunbu.errors import InputError
 from gunbu.limits import MAX_SONG_S, check_samples, native_stderr_silenced, recording_seconds, too_long
 from gunbu.music.audio_events import audio_accents, audio_repetitions
-from gunbu.music.audio_structure import KNOBS, recording_sections
+from gunbu.music.audio_structure import recording_sections
 from gunbu.music.bounds import eight_starts, sections_from_bounds
 from gunbu.music.model import Accent, Eight, MusicAnalysis, Section
 from gunbu.music.params import PARAMS
 
 SR = 22050  # analysis rate: enough for cymbal bands up to 11 kHz
 HOP = 512  # ~23 ms frames
-CQT_BINS = 72  # six octaves from C1: bass to the top of a melody
 DANCE_BPM = PARAMS.grid.dance_bpm  # dancers count at roughly 70–140 per minute, as on the MIDI path
 
 
@@ -126,7 +125,6 @@ class AudioFrames:
     chroma: np.ndarray  # (12, F)
     mfcc: np.ndarray  # (13, F)
     times_s: np.ndarray  # (F,)
-    cqt_db: np.ndarray  # (72, F) constant-Q magnitude in dB, C1 to B6 (harmony for structure)
 
 
 def frame_features(rec: Recording) -> AudioFrames:
@@ -145,13 +143,9 @@ def frame_features(rec: Recording) -> AudioFrames:
     rms = librosa.feature.rms(S=stft, frame_length=2048, hop_length=HOP)[0]
     chroma = librosa.feature.chroma_stft(S=stft**2, sr=sr, hop_length=HOP)
     mfcc = librosa.feature.mfcc(S=log_mel, n_mfcc=13)
-    cqt = np.abs(librosa.cqt(y, sr=sr, hop_length=HOP, n_bins=CQT_BINS, bins_per_octave=12))
-    cqt_db = librosa.amplitude_to_db(cqt, ref=np.max)
-    n = min(len(onset_env), stft.shape[1], cqt.shape[1])
+    n = min(len(onset_env), stft.shape[1])
     times = librosa.frames_to_time(np.arange(n), sr=sr, hop_length=HOP)
-    return AudioFrames(
-        onset_env[:n], high_flux[:n], low_flux[:n], rms[:n], chroma[:, :n], mfcc[:, :n], times, cqt_db[:, :n]
-    )
+    return AudioFrames(onset_env[:n], high_flux[:n], low_flux[:n], rms[:n], chroma[:, :n], mfcc[:, :n], times)
 
 
 def dance_tempo(onset_env: np.ndarray) -> float:
@@ -244,15 +238,6 @@ def sync(x: np.ndarray, frame_times: np.ndarray, counts_s: np.ndarray, how: str 
     return out
 
 
-def _chroma_of(cqt_db: np.ndarray) -> np.ndarray:
-    """Chroma from beat-synchronous constant-Q dB (librosa.feature.chroma_cqt on the magnitudes)."""
-    import librosa
-
-    mag = librosa.db_to_amplitude(cqt_db)
-    value: np.ndarray = librosa.feature.chroma_cqt(C=mag, bins_per_octave=12, n_chroma=12)
-    return value
-
-
 def _robust01(x: np.ndarray) -> np.ndarray:
     if len(x) == 0:
         return x
@@ -281,7 +266,7 @@ def downbeat_phase(low_c: np.ndarray, chroma_c: np.ndarray, onset_c: np.ndarray)
         starts = np.arange(p, n - 3, 4)
         hom[p] = np.mean([np.sum(c[:, starts + i] * c[:, starts + j], axis=0).mean() for i, j in pairs])
         acc[p] = accent[p::4].mean()
-    score = hom / max(float(np.std(hom)), 1e-9) + KNOBS["w_db_accent"] * acc / max(float(np.std(acc)), 1e-9)
+    score = hom / max(float(np.std(hom)), 1e-9) + 0.5 * acc / max(float(np.std(acc)), 1e-9)
     return int(np.argmax(score))
 
 
@@ -318,11 +303,7 @@ def analyze_frames(
     min_counts = int(PARAMS.structure.min_counts)
     if n >= 2 * min_counts and len(bars) >= 2:
         dyn = np.column_stack([loud, _robust01(onset_c), _robust01(np.log1p(high_c))])
-        cqt_c = sync(frames.cqt_db, t, counts)
-        chroma_s = _chroma_of(cqt_c) if KNOBS["use_cqt_chroma"] else chroma_c
-        bounds, labels = recording_sections(
-            cqt_c, chroma_s, mfcc_c, dyn, energy, bars, max(1, min_counts // 4)
-        )
+        bounds, labels = recording_sections(chroma_c, mfcc_c, dyn, energy, bars)
     else:
         bounds, labels = [0, n], ["A"]
     eights = eight_starts(bounds, int(bars[0]), n)
