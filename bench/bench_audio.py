@@ -3,6 +3,11 @@
     .venv/bin/python bench/bench_audio.py              # 4 RWC dev songs (every 12th) x 4 conditions
     .venv/bin/python bench/bench_audio.py --songs 12 --every 4   # 12 songs (renders take minutes each)
     .venv/bin/python bench/bench_audio.py --render     # only make the renders (cached)
+    .venv/bin/python bench/bench_audio.py --set heldout  # the 6 held-out songs x the 2 SoundFonts
+
+The audio structure (issue 14) was tuned on the renders of TUNE_SONGS with both SoundFonts and is
+reported on HELD_OUT (``--set tune`` / ``--set heldout``: only the two clean SoundFont conditions,
+the tempo and noise versions of 12 songs being too slow to render on the shared machine).
 
 Each RWC MIDI is rendered with FluidSynth in four conditions, so the audio path is not measured on one
 synthesiser's sound: two different General MIDI SoundFonts (TimGM6mb, small, and FluidR3_GM, large;
@@ -48,6 +53,8 @@ CONDITIONS = {
     "timgm6mb_tempo112": ("timgm6mb", TEMPO, False),
     "timgm6mb_noise10db": ("timgm6mb", 1.0, True),
 }
+TUNE_SONGS = ("RWC_P001", "RWC_P009", "RWC_P017", "RWC_P025", "RWC_P033", "RWC_P041")
+HELD_OUT = ("RWC_P005", "RWC_P013", "RWC_P021", "RWC_P029", "RWC_P037", "RWC_P045")
 KEYS = ("f3", "f05", "beat_f", "amlt", "chorus", "chorus_p", "ch_found", "ch_right", "label_acc")
 
 
@@ -136,6 +143,9 @@ def main() -> None:
     ap.add_argument("--songs", type=int, default=4, help="how many songs (default 4)")
     ap.add_argument("--every", type=int, default=12, help="take every N-th dev song (default 12)")
     ap.add_argument("--render", action="store_true", help="only make the cached renders")
+    ap.add_argument(
+        "--set", choices=("tune", "heldout"), help="the tuning or held-out songs, the two SoundFonts only"
+    )
     args = ap.parse_args()
     lines = ["## Audio input", ""]
     missing = [str(p) for p in FONTS.values() if not p.is_file()]
@@ -144,10 +154,14 @@ def main() -> None:
         print("\n".join(lines + [f"Skipped: {why} (scripts/sysdeps.sh bench installs them)."]))
         return
     songs = sorted((DATA / "midi").glob("*.mid"))[:: max(1, args.every)][: args.songs]
-    per: dict[str, list[dict[str, float]]] = {c: [] for c in CONDITIONS}
+    conditions = dict(CONDITIONS)
+    if args.set:
+        songs = [DATA / "midi" / f"{s}.mid" for s in (TUNE_SONGS if args.set == "tune" else HELD_OUT)]
+        conditions = {c: v for c, v in CONDITIONS.items() if c in FONTS}
+    per: dict[str, list[dict[str, float]]] = {c: [] for c in conditions}
     speed = []
     for mid in songs:
-        for cond, (_, factor, _) in CONDITIONS.items():
+        for cond, (_, factor, _) in conditions.items():
             print(f"audio bench: {mid.stem} {cond}", file=sys.stderr, flush=True)
             audio = render(mid, cond)
             if args.render:
@@ -158,18 +172,25 @@ def main() -> None:
     if args.render:
         return
     cmd = "" if (args.songs, args.every) == (4, 12) else f" --songs {args.songs} --every {args.every}"
+    cmd = f" --set {args.set}" if args.set else cmd
     print("\n".join(lines + markdown(per, speed, songs, cmd)))
 
 
 def markdown(
     per: dict[str, list[dict[str, float]]], speed: list[float], songs: list[Path], cmd: str
 ) -> list[str]:
+    tuned = [p.stem for p in songs if p.stem in TUNE_SONGS]
     means = {c: {k: float(np.nanmean([r[k] for r in rows])) for k in KEYS} for c, rows in per.items()}
     allm = {k: float(np.nanmean([means[c][k] for c in per])) for k in KEYS}
     out = [
         f"Command: `.venv/bin/python bench/bench_audio.py{cmd}` — {len(songs)} RWC dev songs "
         f"({', '.join(p.stem for p in songs)}), each rendered in {len(per)} conditions, analysed as recordings and scored "
-        "against the human labels (mir_eval; see Music analysis). No audio parameter was tuned on them.",
+        "against the human labels (mir_eval; see Music analysis). "
+        + (
+            f"The audio structure was tuned on {', '.join(tuned)} (issue 14's tuning songs)."
+            if tuned
+            else "No audio parameter was tuned on them."
+        ),
         "",
         "| condition | F@3s | F@0.5s | beat F | AMLt | chorus found (time) | chorus prec. | chorus sections "
         "found | chorus sections right | label acc. |",
