@@ -3,6 +3,7 @@
 
     nice -n 10 .venv/bin/python scripts/build_move_library.py            # the whole library
     nice -n 10 .venv/bin/python scripts/build_move_library.py --limit 40 --out /tmp/lib   # a quick look
+    nice -n 10 .venv/bin/python scripts/build_move_library.py --jobs 2    # the same, in two processes
 
 Reads ``../shared/data/mocap/aistpp`` (CC BY 4.0: AIST++ and the AIST Dance Video Database; see
 ``ATTRIBUTION.md`` beside the output), converts, cleans, cuts, tags and merges the moves
@@ -56,6 +57,7 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--data", type=Path, default=DEFAULT_DATA, help="the AIST++ folder (index.json, clips/)")
     ap.add_argument("--out", type=Path, default=DEFAULT_OUT, help="the store folder to write")
     ap.add_argument("--limit", type=int, help="use only this many sequences (a quick look; never shipped)")
+    ap.add_argument("--jobs", type=int, default=1, help="prepare sequences in this many processes (same output)")
     args = ap.parse_args(argv)
     if not (args.data / "index.json").is_file():
         sys.stderr.write(f"build_move_library: no AIST++ data at {args.data} (needs ../shared)\n")
@@ -64,7 +66,7 @@ def main(argv: list[str] | None = None) -> int:
     from gunbu.motion.movestore import read_store, write_store
 
     t0 = time.time()
-    res = build(args.data, progress=lambda s: sys.stderr.write(s + "\n"), limit=args.limit)
+    res = build(args.data, progress=lambda s: sys.stderr.write(s + "\n"), limit=args.limit, jobs=args.jobs)
     meta = {
         "source": "AIST++ (Li, Yang, Ross, Kanazawa, ICCV 2021), AIST Dance Video Database (Tsuchida et al., ISMIR 2019)",
         "licence": "CC BY 4.0",

@@ -45,8 +45,11 @@ def test_clean_eights_are_kept_whole_with_their_halves_and_a_glitch_splits_only_
     prep = prepare_motion(name(), root, rot, FPS)
     assert prep.tempo_bpm == 120.0 and prep.bad["speed_spike"].any()
     cuts = cut_advanced(prep)
-    phrases = sorted(c.eight for c in cuts if c.kind == "phrase")
+    phrases = sorted(c.eight for c in cuts if c.kind == "phrase" and c.count_in_eight == 1)
     assert phrases == [1, 2, 3, 5, 6, 7, 8]
+    # Eights from count 5 to the next eight's count 4, where clean: not across the glitch.
+    from_5 = sorted(c.eight for c in cuts if c.kind == "phrase" and c.count_in_eight == 5)
+    assert from_5 == [1, 2, 4, 5, 6, 7]
     in_broken = sorted((c.start_count, c.counts) for c in cuts if c.eight == 4)
     # The glitch sits in counts 2-3 of eight 4 (counts 25-27 of the sequence): its second half is
     # whole, the first keeps what is clean around it.

@@ -1,7 +1,8 @@
 """Cutting a prepared AIST++ sequence on its counts (step 3 of :mod:`gunbu.motion.aist_library`).
 
 Advanced choreographies (``sFM``) are cut into their eights, kept whole where every frame is clean,
-else into the clean halves, quarters or counts; each kept eight also gives its two halves. Basic
+else into the clean halves, quarters or counts; each kept eight also gives its two halves, and
+every clean run of eight counts from a count 5 gives one more eight. Basic
 dance (``sBM``) gives one cycle of its move (1, 2, 4 or 8 counts), from the count where it loops
 best. Sharp hits give 2-count accent moves (the hit on their count 1).
 """
@@ -20,6 +21,8 @@ BASIC_CYCLES = (1, 2, 4, 8)
 # A count whose hit strength is in the top share of the sequence's counts is a hit.
 HIT_SHARE = 0.25
 ACCENTS_PER_EIGHT = 1
+# Eights are also cut from count 5 of each eight to count 4 of the next (where clean).
+SHIFTED_EIGHT = 4
 
 
 @dataclass(frozen=True)
@@ -67,6 +70,13 @@ def cut_advanced(prep: Prepared) -> list[Cut]:
 
     for e in range(total // 8):
         split(8 * e, 8)
+    # Eights across an eight's boundary, from its count 5 (a phrase danced "from the 5"), where all
+    # eight counts are clean: the same frames as the halves, joined as the dancer danced them.
+    out.extend(
+        _cut(prep, float(8 * e + SHIFTED_EIGHT), 8, "phrase")
+        for e in range(total // 8 - 1)
+        if span_clean(prep, 8 * e + SHIFTED_EIGHT, 8)
+    )
     return out
 
 

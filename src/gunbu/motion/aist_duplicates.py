@@ -61,15 +61,33 @@ def merge_duplicates(
     kept: list[int] = []
     merged: dict[int, int] = {}
     pools: dict[tuple[int, str], list[int]] = {}
+    stacks: dict[tuple[int, str], np.ndarray] = {}  # the pool's joint samples, for one vectorised test
     for i in order:
         group = groups[i]
         pool = pools.setdefault(group, [])
         cyclic = group[1] == "basic"
         limit = limits.get(group[1], DUPLICATE_M)
-        best = min(((feature_distance(features[i], features[k], cyclic), k) for k in pool), default=None)
+        if cyclic:
+            best = min(((feature_distance(features[i], features[k], cyclic), k) for k in pool), default=None)
+        else:
+            best = _nearest(features[i], stacks.get(group), pool)
         if best is not None and best[0] < limit:
             merged[i] = best[1]
             continue
         pool.append(i)
         kept.append(i)
+        if not cyclic:
+            joints = features[i][None, :, : features[i].shape[1] - 2]
+            stacks[group] = joints if group not in stacks else np.concatenate([stacks[group], joints])
     return kept, merged
+
+
+def _nearest(feature: np.ndarray, stack: np.ndarray | None, pool: list[int]) -> tuple[float, int] | None:
+    """(distance, move) of the pool's move nearest to ``feature`` (:func:`feature_distance`, no shift)."""
+    if stack is None or not len(pool):
+        return None
+    n_j = (feature.shape[1] - 2) // 3
+    diff = (stack - feature[None, :, : 3 * n_j]).reshape(len(pool), len(feature), n_j, 3)
+    d = np.linalg.norm(diff, axis=-1).mean(axis=(1, 2))
+    k = int(np.argmin(d))
+    return float(d[k]), pool[k]

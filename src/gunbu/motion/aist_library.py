@@ -46,7 +46,7 @@ from gunbu.motion.skeleton import SKELETON, Skeleton
 # A move whose planted frames skate more often than this is dropped (the IK could not hold the foot).
 MAX_SKATE_SHARE = 0.1
 # A sequence with more bad frames than this is badly reconstructed and dropped whole.
-MAX_BAD_SHARE = 0.35
+MAX_BAD_SHARE = 0.6
 
 
 @dataclass(frozen=True)
@@ -149,13 +149,45 @@ def _candidates(prep: Prepared, skeleton: Skeleton = SKELETON) -> tuple[list[_Ca
     return out, dropped
 
 
+def _sequence(path: Path) -> dict[str, Any]:
+    """One sequence prepared and cut (a worker's job): what :func:`build` keeps of it."""
+    prep = prepare(path, SKELETON)
+    share = float(prep.bad_any().mean())
+    out: dict[str, Any] = {
+        "tempo_check": prep.tempo_check,
+        "bad_share": {c: float(m.mean()) for c, m in prep.bad.items()},
+        "share": share,
+        "candidates": [],
+        "dropped": {},
+        "motion": None,
+    }
+    if share <= MAX_BAD_SHARE:
+        out["candidates"], out["dropped"] = _candidates(prep, SKELETON)
+        out["motion"] = (prep.root, prep.rotations, prep.contacts, prep.tempo_bpm)
+    return out
+
+
+def _map(fn: Callable[[Path], dict[str, Any]], items: list[Path], jobs: int) -> Iterable[dict[str, Any]]:
+    """``fn`` over ``items`` in order, in ``jobs`` processes (the caller's process when 1)."""
+    if jobs <= 1:
+        yield from map(fn, items)
+        return
+    from concurrent.futures import ProcessPoolExecutor
+
+    with ProcessPoolExecutor(max_workers=jobs) as pool:
+        yield from pool.map(fn, items, chunksize=4)
+
+
 def build(
     data_dir: Path,
     progress: Callable[[str], None] = lambda s: None,
     limit: int | None = None,
-    skeleton: Skeleton = SKELETON,
+    jobs: int = 1,
 ) -> BuildResult:
-    """Build the library from ``data_dir`` (the AIST++ folder: ``index.json`` and ``clips/``)."""
+    """Build the library from ``data_dir`` (the AIST++ folder: ``index.json`` and ``clips/``).
+
+    ``jobs`` > 1 prepares and cuts the sequences in that many worker processes (the result is the
+    same, in the same order: each sequence is prepared on its own)."""
     rows = json.loads((data_dir / "index.json").read_text(encoding="utf-8"))
     split = held_out_split(rows)
     names = sorted(str(r["name"]) for r in rows)
@@ -176,27 +208,27 @@ def build(
     candidates: list[_Candidate] = []
     preps: dict[str, tuple[np.ndarray, np.ndarray, np.ndarray, float]] = {}
     bad_share: dict[str, list[float]] = {}
-    for k, n in enumerate(used):
-        prep = prepare(data_dir / "clips" / f"{n.name}.npz", skeleton)
-        report["tempo"].append({"name": n.name, **prep.tempo_check})
-        for crit, mask in prep.bad.items():
-            bad_share.setdefault(crit, []).append(float(mask.mean()))
-        share = float(prep.bad_any().mean())
+    paths = [data_dir / "clips" / f"{n.name}.npz" for n in used]
+    for k, (n, res) in enumerate(zip(used, _map(_sequence, paths, jobs), strict=True)):
+        report["tempo"].append({"name": n.name, **res["tempo_check"]})
+        for crit, value in res["bad_share"].items():
+            bad_share.setdefault(crit, []).append(value)
+        share = res["share"]
         if share > MAX_BAD_SHARE:
-            worst = max(prep.bad, key=lambda c: float(prep.bad[c].mean()))
+            worst = max(res["bad_share"], key=lambda c: res["bad_share"][c])
             why = f"badly reconstructed (more than {MAX_BAD_SHARE:.0%} bad frames; mostly {worst.replace('_', ' ')})"
             report["sequences_dropped"][why] = report["sequences_dropped"].get(why, 0) + 1
             progress(f"[{k + 1}/{len(used)}] {n.name}: dropped ({share:.0%} bad frames, mostly {worst})")
             continue
         report["sequences_used"] += 1
-        cands, dropped = _candidates(prep, skeleton)
+        cands, dropped = res["candidates"], res["dropped"]
         for why, n_dropped in dropped.items():
             report["moves_dropped"][why] = report["moves_dropped"].get(why, 0) + n_dropped
         if not cands:
             why = "no clean move left (every span had a bad frame or was dropped)"
             report["sequences_dropped"][why] = report["sequences_dropped"].get(why, 0) + 1
         candidates += cands
-        preps[n.name] = (prep.root, prep.rotations, prep.contacts, prep.tempo_bpm)
+        preps[n.name] = res["motion"]
         progress(f"[{k + 1}/{len(used)}] {n.name}: {len(cands)} moves, {share:.0%} bad frames")
     report["frames_bad_share"] = {c: round(float(np.mean(v)), 4) for c, v in bad_share.items()}
     # Near-duplicates: best first (fewest nearby bad frames, best seam), then by name for stability.
