@@ -306,7 +306,11 @@ def bake(plan: Plan, library: Library, fps: int = 30) -> BakedShow:
     half_count = round(0.5 * 60.0 * fps / max(music.tempo_bpm, 1.0))
     mark_all = np.stack(marks)
     keep_on_stage(root_all, mark_all, stage.width_m / 2, stage.depth_m / 2, radius, half_count)
-    keep_bodies_apart(root_all, mark_all, 2.0 * radius + 0.1, smooth_frames=half_count)
+    # Apart from the plan's places (linear progress along the paths, whose clearance the staging
+    # guarantees): a travel step's own progress runs ahead or behind that, and two dancers' steps can
+    # bring them closer than their paths are; that deviation is damped like the moves' sway.
+    plan_xz = np.transpose(base_xz, (1, 0, 2))
+    keep_bodies_apart(root_all, plan_xz, 2.0 * radius + 0.1, smooth_frames=half_count)
     rots = np.empty((n, *shape), dtype=np.float32)  # (N, F, J, 4), filled dancer by dancer (issue 16)
     speed = np.zeros(max(n_frames - 1, 0))
     for k in range(n):
