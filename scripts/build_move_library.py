@@ -57,7 +57,9 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--data", type=Path, default=DEFAULT_DATA, help="the AIST++ folder (index.json, clips/)")
     ap.add_argument("--out", type=Path, default=DEFAULT_OUT, help="the store folder to write")
     ap.add_argument("--limit", type=int, help="use only this many sequences (a quick look; never shipped)")
-    ap.add_argument("--jobs", type=int, default=1, help="prepare sequences in this many processes (same output)")
+    ap.add_argument(
+        "--jobs", type=int, default=1, help="prepare sequences in this many processes (same output)"
+    )
     args = ap.parse_args(argv)
     if not (args.data / "index.json").is_file():
         sys.stderr.write(f"build_move_library: no AIST++ data at {args.data} (needs ../shared)\n")

@@ -30,6 +30,7 @@ from gunbu.export.palette import dancer_color
 from gunbu.export.sheet import _clock, _plain
 from gunbu.export.sheet_text import role_name, section_name, text
 from gunbu.fonts import use_sheet_fonts
+from gunbu.motion.titles import title_of
 
 A4_IN = (8.27, 11.69)
 ROWS_PER_PAGE = 15
@@ -151,7 +152,7 @@ def _row_texts(plan: Plan, row: EightRow, lang: str) -> dict[str, str]:
     music = plan.music
     times = f"{_clock(music.count_to_s(row.start_count))}"
     eight = f"{row.eight}\n{section_name(row.section, lang)}\n{times}"
-    moves = "\n".join(_plain(_fit(m.replace("_", " "), MOVE_CHARS)) for m in row.moves[:3])
+    moves = "\n".join(_plain(_fit(title_of(m, short=True), MOVE_CHARS)) for m in row.moves[:3])
     roles = "\n".join(role_name(r, lang) for r in row.roles[:3])
     if row.travel_kind:
         travel = f"{_plain(row.travel_kind.replace('_', ' '))}\n{row.travel_m:.1f} m"

@@ -29,6 +29,7 @@ from gunbu.errors import InputError
 from gunbu.export.palette import dancer_color, text_color_on
 from gunbu.export.sheet_text import section_name, text
 from gunbu.fonts import use_sheet_fonts
+from gunbu.motion.titles import title_of
 from gunbu.music.model import MusicAnalysis
 from gunbu.stage.model import pattern_name
 
@@ -125,7 +126,7 @@ def draw_panel(ax: Axes, plan: Plan, index: int, small: bool = False, lang: str 
     title, line = panel_caption(plan, index, lang)
     ax.set_title(f"{title}\n{line}", fontsize=fs + (1 if small else 3), loc="left")
     if trans is not None and not small:
-        move = _plain(trans.travel_move.replace("_", " "))
+        move = _plain(title_of(trans.travel_move, short=True))
         counts = f"{text('counts', lang)} {trans.start_count}–{trans.end_count - 1}"
         ax.text(
             w / 2 + 0.35,

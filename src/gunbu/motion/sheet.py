@@ -21,6 +21,7 @@ from gunbu.motion.library import (
 )
 from gunbu.motion.movestore import read_store  # noqa: E402
 from gunbu.motion.skeleton import SKELETON, Skeleton  # noqa: E402
+from gunbu.motion.titles import is_captured, move_title  # noqa: E402
 from gunbu.motion.travel import travel  # noqa: E402
 
 FRAMES_PER_MOVE = 5
@@ -90,6 +91,8 @@ def _label(clip: Clip, has_mirror: bool) -> str:
     if has_mirror:
         bits.append("+ mirror")
     hits = ", ".join(f"{h:g}" for h in clip.hits)
+    if is_captured(clip.name, t):  # an id: the title from its tags first, the id to look it up
+        return f"{move_title(clip.name, t, clip.counts, clip.hits)}\n{clip.name} · energy {t.energy:.2f}"
     return f"{clip.name}\n{' · '.join(bits)}\nhits: {hits}"
 
 

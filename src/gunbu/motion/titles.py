@@ -1,0 +1,101 @@
+"""Readable titles for moves, computed from their tags (issue 19: captured moves' ids are not names).
+
+A captured move's id (``aist_hiphop_fm20_d24_mmh5_e3c5_8``) names its source, which a choreographer
+cannot read; lists and sheets show a title made from what the move is instead: genre, focus, length,
+level, travel and hits — ``hiphop full-body eight · walks 1.2 m left · hits 1, 3, 5&``. Authored
+and user moves keep their own names (underscores read as spaces). Ids stay what show.json and the
+command line use.
+"""
+
+from __future__ import annotations
+
+from dataclasses import replace
+from functools import cache
+
+from gunbu.motion.clip import MoveTags
+
+MIRROR_SUFFIX = "_mirror"
+LENGTH_WORDS = {1: "one", 2: "two", 4: "four", 8: "eight"}
+FOCUS_WORDS = {"upper": "arms", "lower": "footwork", "whole": "full-body"}
+CATEGORY_WORDS = {"accent": "hit", "turn": "turn", "jump": "jump", "idle": "groove"}
+TRAVEL_WORDS = {"walk": "walks", "step_touch": "step-touches", "slide": "slides", "jump": "jumps"}
+# travel_dir_deg: 0 toward the audience (the dancer's front), +90 toward +x (the dancer's left).
+DIRECTIONS = ("forward", "left", "back", "right")
+MAX_HITS_SHOWN = 4
+
+
+def is_captured(name: str, tags: MoveTags) -> bool:
+    """A move of the motion-captured library (an id, not a name): it has a genre and a source."""
+    return tags.genre is not None and tags.source is not None
+
+
+def _direction(deg: float) -> str:
+    return DIRECTIONS[int(round((deg % 360.0) / 90.0)) % 4]
+
+
+def _count_word(offset: float) -> str:
+    """A hit's offset into the move (0 = its first count) as a dancer counts it: 1, 2, 2& …"""
+    whole = int(offset // 1)
+    return f"{whole + 1}" + ("&" if offset - whole >= 0.25 else "")
+
+
+def _hits(hits: tuple[float, ...]) -> str:
+    if not hits:
+        return ""
+    shown = ", ".join(_count_word(h) for h in hits[:MAX_HITS_SHOWN]) + (
+        ", …" if len(hits) > MAX_HITS_SHOWN else ""
+    )
+    return f"hit on {shown}" if len(hits) == 1 else f"hits {shown}"
+
+
+def move_title(
+    name: str, tags: MoveTags, counts: int, hits: tuple[float, ...] = (), short: bool = False
+) -> str:
+    """The move's title: its tags in words for a captured move, else its own name. ``short``
+    leaves out the hits (a narrow column)."""
+    if not is_captured(name, tags):
+        return name.replace("_", " ")
+    mirrored = name.endswith(MIRROR_SUFFIX)
+    if mirrored:  # a mirrored copy keeps its source's tags (Clip.mirrored): reflect the directions
+        tags = replace(tags, travel_dir_deg=-tags.travel_dir_deg, facing_change_deg=-tags.facing_change_deg)
+    kind = CATEGORY_WORDS.get(tags.category, FOCUS_WORDS.get(tags.focus, tags.focus))
+    length = LENGTH_WORDS.get(int(counts), f"{counts}-count")
+    head = f"{tags.genre} {kind} {length}" if kind != "hit" else f"{tags.genre} {FOCUS_WORDS[tags.focus]} hit"
+    bits = [head]
+    if tags.level != "standing":
+        bits.append(f"{tags.level} level" if tags.level == "low" else "floor work")
+    if tags.travels:
+        verb = TRAVEL_WORDS.get(tags.travel_family or "", TRAVEL_WORDS.get(tags.travel_kind or "", "travels"))
+        bits.append(f"{verb} {tags.travel_m:.1f} m {_direction(tags.travel_dir_deg)}")
+    elif abs(tags.facing_change_deg) >= 90.0:
+        bits.append(
+            f"turns {abs(tags.facing_change_deg):.0f}° {'left' if tags.facing_change_deg > 0 else 'right'}"
+        )
+    if hits and not short:
+        bits.append(_hits(tuple(hits)))
+    title = " · ".join(bits)
+    return f"{title} (mirrored)" if mirrored else title
+
+
+@cache
+def _aist() -> object:
+    from gunbu.motion.library import Library
+
+    return Library.load("aist")
+
+
+def title_of(name: str, short: bool = False) -> str:
+    """The title of a move known only by its id (count sheets, lists): a built-in captured move's
+    from its stored tags (its mirror's too), any other name as written."""
+    base = name[: -len(MIRROR_SUFFIX)] if name.endswith(MIRROR_SUFFIX) else name
+    if "aist_" in base:
+        from gunbu.motion.library import Library
+
+        try:
+            lib = _aist()
+            assert isinstance(lib, Library)
+            if base in lib:
+                return move_title(name, lib.tags_of(base), lib.counts_of(base), lib.hits_of(base), short)
+        except Exception:  # noqa: BLE001 - a title is a nicety: a damaged store shows the id
+            pass
+    return name.replace("_", " ")
