@@ -8,7 +8,7 @@ import numpy as np
 from scipy.spatial.transform import Rotation
 
 from gunbu.motion import aistpp
-from gunbu.motion.aist_cuts import basic_cycle_counts, cut_advanced, cut_basic
+from gunbu.motion.aist_cuts import basic_cycle_counts, count_frame, cut_advanced, cut_basic
 from gunbu.motion.aist_duplicates import merge_duplicates
 from gunbu.motion.aist_prepare import prepare_motion
 from gunbu.motion.aist_tags import move_name
@@ -94,3 +94,15 @@ def test_a_basic_cycle_cut_from_another_count_is_the_same_move() -> None:
     assert kept == [0] and merged == {1: 0}
     kept, _ = merge_duplicates([a, b], order=[0, 1], groups=[(4, "cut")] * 2)
     assert kept == [0, 1]  # not loops: a shifted phrase is another phrase
+
+
+def test_a_choreography_recorded_a_frame_short_keeps_its_last_eight() -> None:
+    # AIST++ often stops a frame or so before its 64th count ends (1,047 frames where 64 counts need 1,048.3):
+    # the last eight is still cut, ending on the last frame.
+    root, rot = dance(64, 120.0, 2.0)  # mPO4 is danced at 120 BPM: 961 frames
+    short = len(root) - 1  # a frame short of its 64th count
+    prep = prepare_motion(name(), root[:short], rot[:short], FPS)
+    cuts = cut_advanced(prep)
+    assert sorted(c.eight for c in cuts if c.kind == "phrase" and c.count_in_eight == 1) == list(range(1, 9))
+    last = count_frame(prep, 64)
+    assert last == prep.n_frames - 1

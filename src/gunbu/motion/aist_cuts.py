@@ -21,6 +21,10 @@ BASIC_CYCLES = (1, 2, 4, 8)
 # A count whose hit strength is in the top share of the sequence's counts is a hit.
 HIT_SHARE = 0.25
 ACCENTS_PER_EIGHT = 1
+# A 64-count choreography is often recorded a frame or two short (1,047 frames for 64 counts of
+# 16.36 frames: 63.92 counts): its last count still counts, ending on the last frame (else the whole
+# last eight of such a choreography was lost: 7.7 % of the source choreographies' frames).
+END_TOLERANCE_FRAMES = 1.5
 # Eights are also cut from count 5 of each eight to count 4 of the next (where clean).
 SHIFTED_EIGHT = 4
 
@@ -38,12 +42,21 @@ class Cut:
 
 
 def count_frame(prep: Prepared, count: float) -> int:
-    return int(round(count * prep.frames_per_count))
+    """The frame of ``count``; the sequence's last count may end up to END_TOLERANCE_FRAMES past its
+    last frame (recordings stop a frame or so short of their last count): it ends on the last frame."""
+    return min(int(round(count * prep.frames_per_count)), prep.n_frames - 1)
+
+
+def whole_counts(prep: Prepared) -> int:
+    """How many whole counts the sequence holds, its last allowed to end END_TOLERANCE_FRAMES late."""
+    return int(np.floor((prep.n_frames - 1 + END_TOLERANCE_FRAMES) / prep.frames_per_count + 1e-6))
 
 
 def span_clean(prep: Prepared, start_count: float, counts: float) -> bool:
+    if start_count + counts > whole_counts(prep):
+        return False
     a, b = count_frame(prep, start_count), count_frame(prep, start_count + counts)
-    return bool(b < prep.n_frames and not prep.bad_any()[a : b + 1].any())
+    return bool(not prep.bad_any()[a : b + 1].any())
 
 
 def _cut(prep: Prepared, start: float, counts: int, kind: str) -> Cut:
@@ -53,7 +66,7 @@ def _cut(prep: Prepared, start: float, counts: int, kind: str) -> Cut:
 
 def cut_advanced(prep: Prepared) -> list[Cut]:
     """Eights kept whole where clean (plus their halves), else their clean halves, quarters, counts."""
-    total = int(np.floor((prep.n_frames - 1) / prep.frames_per_count + 1e-6))
+    total = whole_counts(prep)
     out: list[Cut] = []
 
     def split(start: int, counts: int) -> None:
@@ -102,7 +115,7 @@ def basic_cycle_counts(prep: Prepared, skeleton: Skeleton = SKELETON) -> int:
 def cut_basic(prep: Prepared, skeleton: Skeleton = SKELETON) -> list[Cut]:
     """One clean cycle of the basic move (at least 2 counts), from the count where it loops best."""
     cycle = max(2, basic_cycle_counts(prep, skeleton))
-    total = int(np.floor((prep.n_frames - 1) / prep.frames_per_count + 1e-6))
+    total = whole_counts(prep)
     rel = measures.body_relative(prep.positions, prep.rotations, skeleton)
     best: tuple[float, int] | None = None
     for start in range(0, total - cycle + 1):
