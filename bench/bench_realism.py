@@ -6,9 +6,8 @@ sequences: ``gunbu.motion.aist_library.held_out_split``), put on Gunbu's skeleto
 ``gunbu retarget IN.npz`` does. Against it, with ``gunbu.metrics.realism`` (FID-style kinetic and
 pose distances in 3-second windows, and diversity):
 
-- **floor**: real dance vs real dance — every advanced choreography of the other dancers (the ones
-  the library may use, whatever its build kept; same conversion). A generated show can at best come
-  close to this;
+- **floor**: real dance vs real dance — the library's own source choreographies (the other dancers'
+  sFM, same conversion). A generated show can at best come close to this;
 - **library moves**: the library's whole eights (and its basic moves looped), the best a planner
   drawing from the library could do;
 - **shows**: Gunbu's default library danced as the independent check dances it — one song per genre,
@@ -181,7 +180,7 @@ def section(
     """The '## Realism' Markdown section."""
     from gunbu.metrics.realism import HOP_S, WINDOW_S
 
-    floor = results["floor: real dance (the other dancers' choreographies) vs held-out"]
+    floor = results["floor: real dance (library sources) vs held-out"]
     which = "every genre" if genres is None else f"the danced genres only ({', '.join(sorted(genres))})"
     lines = [
         "## Realism",
@@ -237,6 +236,7 @@ def main(argv: list[str] | None = None) -> int:
     from gunbu.metrics.realism import Yardstick, features, realism
     from gunbu.motion import aistpp
     from gunbu.motion.aist_library import held_out_split
+    from gunbu.motion.movestore import read_store
 
     t_start = time.perf_counter()
     rows = json.loads((AIST / "index.json").read_text(encoding="utf-8"))
@@ -250,15 +250,10 @@ def main(argv: list[str] | None = None) -> int:
         for n in parsed
         if n.advanced and split.is_held_out(n) and (genres is None or n.genre_name in genres)
     )
-    # Every advanced choreography of the other dancers, whatever the build kept of it: the floor is
-    # real dance, and must not move when the build's filters change (four shaky sequences the build
-    # once dropped whole moved it from 25.6 to 16.9 kinetic).
-    floor_names = sorted(
-        n.name
-        for n in parsed
-        if n.advanced and not split.is_held_out(n) and (genres is None or n.genre_name in genres)
-    )
-    log(f"reference: {len(held)} held-out sequences; floor: {len(floor_names)} other choreographies")
+    store = read_store(REPO / "src" / "gunbu" / "data" / "moves" / "aist")
+    sources = sorted({t.info["sequence"] for t in store.takes.values()})
+    floor_names = [s for s in sources if "_sFM_" in s and (genres is None or genre_of(s) in genres)]
+    log(f"reference: {len(held)} held-out sequences; floor: {len(floor_names)} library sources")
     ref_items = sequence_positions(held)
     floor_items = sequence_positions(floor_names)
     yard = Yardstick.of(features((p, f) for p, f, _ in ref_items))
@@ -273,7 +268,7 @@ def main(argv: list[str] | None = None) -> int:
         results[label] = r
         log(f"{label}: {r}")
 
-    add("floor: real dance (the other dancers' choreographies) vs held-out", floor_items)
+    add("floor: real dance (library sources) vs held-out", floor_items)
     add("reference itself (held-out, physical measures)", ref_items)
     add("library moves (whole eights, looped basic moves)", library_items(genres))
     for kind, label in (

@@ -45,8 +45,10 @@ from gunbu.motion.skeleton import SKELETON, Skeleton
 
 # A move whose planted frames skate more often than this is dropped (the IK could not hold the foot).
 MAX_SKATE_SHARE = 0.1
-# A sequence with more bad frames than this is badly reconstructed and dropped whole.
-MAX_BAD_SHARE = 0.6
+# A sequence with more bad frames than this is badly reconstructed and dropped whole. (At 60 % the
+# build kept 38 more sequences but only 0.5 % more frames, and four shaky choreographies joined the
+# realism bench's floor, which moved it from 25.6 to 16.9 kinetic: kept at 35 %.)
+MAX_BAD_SHARE = 0.35
 
 
 @dataclass(frozen=True)
@@ -210,7 +212,7 @@ def build(
     bad_share: dict[str, list[float]] = {}
     paths = [data_dir / "clips" / f"{n.name}.npz" for n in used]
     for k, (n, res) in enumerate(zip(used, _map(_sequence, paths, jobs), strict=True)):
-        report["tempo"].append({"name": n.name, **res["tempo_check"]})
+        report["tempo"].append({"name": n.name, **res["tempo_check"], "bad_share": round(res["share"], 4)})
         for crit, value in res["bad_share"].items():
             bad_share.setdefault(crit, []).append(value)
         share = res["share"]
