@@ -66,7 +66,7 @@ def keep_bodies_apart(root: np.ndarray, mark: np.ndarray, min_dist_m: float, smo
     off = root[:, :, [0, 2]] - mark
     reach = np.linalg.norm(off, axis=2).max(axis=1)
     scale = np.ones(root.shape[:2])
-    steps = np.linspace(1.0, 0.0, 9)[1:]
+    steps = np.linspace(0.0, 1.0, 9)[1:-1]  # 0.125 … 0.875, from the marks outward
     for i in range(n - 1):
         for j in range(i + 1, n):
             d_mark = np.linalg.norm(mark[i] - mark[j], axis=1)
@@ -77,14 +77,16 @@ def keep_bodies_apart(root: np.ndarray, mark: np.ndarray, min_dist_m: float, smo
             bad = np.linalg.norm(rel_mark + rel_off, axis=1) < min_dist_m
             if not bad.any():
                 continue
-            need = np.ones(bad.sum())
+            need = np.zeros(bad.sum())
             rm, ro = rel_mark[bad], rel_off[bad]
-            open_ = np.ones(len(need), dtype=bool)
-            for s_try in steps:  # the largest scale that keeps them apart
-                ok = open_ & (np.linalg.norm(rm + s_try * ro, axis=1) >= min_dist_m)
+            alive = np.ones(len(need), dtype=bool)
+            # The largest scale up to which every smaller one keeps them apart too: with offsets
+            # larger than the gap (a travel step far ahead of the plan's place) a large scale can
+            # carry one body past the other, and the smoothing then picks a neighbour's smaller one.
+            for s_try in steps:
+                ok = alive & (np.linalg.norm(rm + s_try * ro, axis=1) >= min_dist_m)
                 need[ok] = s_try
-                open_ &= ~ok
-            need[open_] = 0.0
+                alive &= ok
             idx = np.flatnonzero(bad)
             scale[i, idx] = np.minimum(scale[i, idx], need)
             scale[j, idx] = np.minimum(scale[j, idx], need)
