@@ -49,3 +49,22 @@ def test_a_move_danced_on_the_outermost_mark_stays_on_the_stage() -> None:
     keep_on_stage(root, mark, 5.0, 4.0, 0.3, smooth_frames=4)
     assert root[0, :, 0].max() <= 5.0 - 0.3
     assert root[0, 0, 0] == 4.5
+
+
+def test_a_dancer_held_back_by_one_neighbour_is_not_walked_into_by_another() -> None:
+    # Three in a row 1.2 m apart; the middle one's step carries it 0.9 m toward the right one while
+    # the left one's step carries it 1.5 m toward the middle: damping the middle for its right
+    # neighbour leaves it where the left one arrives unless the pairs are checked again.
+    frames = 90
+    t = np.sin(np.linspace(0, np.pi, frames))
+    mark = np.zeros((3, frames, 2))
+    for k, x in enumerate((-1.2, 0.0, 1.2)):
+        mark[k, :, 0] = x
+    root = np.zeros((3, frames, 3))
+    root[:, :, 0] = mark[:, :, 0]
+    root[0, :, 0] += 1.5 * t
+    root[1, :, 0] += 0.9 * t
+    keep_bodies_apart(root, mark, 0.7, smooth_frames=5)
+    xs = root[:, :, 0]
+    gaps = np.minimum(np.abs(xs[0] - xs[1]), np.abs(xs[1] - xs[2]))
+    assert gaps.min() >= 0.7 - 1e-6

@@ -63,10 +63,31 @@ def keep_bodies_apart(root: np.ndarray, mark: np.ndarray, min_dist_m: float, smo
     n = root.shape[0]
     if n < 2:
         return 0
+    # Each pair's scale assumes both dancers share it; a dancer damped more by another neighbour
+    # breaks that (one stops, the other still advances toward its place: RWC_P038, 0.54 m), so the
+    # test is repeated on the damped motion until no pair is too close.
+    touched = np.zeros(root.shape[1], dtype=bool)
+    for _ in range(MAX_PASSES):
+        frames = _keep_apart_pass(root, mark, min_dist_m, smooth_frames)
+        if frames is None:
+            break
+        touched |= frames
+    return int(touched.sum())
+
+
+# At most this many passes of keep_bodies_apart over the damped motion (each pass only damps further).
+MAX_PASSES = 4
+
+
+def _keep_apart_pass(
+    root: np.ndarray, mark: np.ndarray, min_dist_m: float, smooth_frames: int
+) -> np.ndarray | None:
+    """One pass of :func:`keep_bodies_apart`: the frames it damped, or None when no pair was too close."""
+    n = root.shape[0]
     off = root[:, :, [0, 2]] - mark
     reach = np.linalg.norm(off, axis=2).max(axis=1)
     scale = np.ones(root.shape[:2])
-    steps = np.linspace(0.0, 1.0, 9)[1:-1]  # 0.125 … 0.875, from the marks outward
+    steps = np.linspace(1.0, 0.0, 9)[1:]
     for i in range(n - 1):
         for j in range(i + 1, n):
             d_mark = np.linalg.norm(mark[i] - mark[j], axis=1)
@@ -77,20 +98,19 @@ def keep_bodies_apart(root: np.ndarray, mark: np.ndarray, min_dist_m: float, smo
             bad = np.linalg.norm(rel_mark + rel_off, axis=1) < min_dist_m
             if not bad.any():
                 continue
-            need = np.zeros(bad.sum())
+            need = np.ones(bad.sum())
             rm, ro = rel_mark[bad], rel_off[bad]
-            alive = np.ones(len(need), dtype=bool)
-            # The largest scale up to which every smaller one keeps them apart too: with offsets
-            # larger than the gap (a travel step far ahead of the plan's place) a large scale can
-            # carry one body past the other, and the smoothing then picks a neighbour's smaller one.
-            for s_try in steps:
-                ok = alive & (np.linalg.norm(rm + s_try * ro, axis=1) >= min_dist_m)
+            open_ = np.ones(len(need), dtype=bool)
+            for s_try in steps:  # the largest scale that keeps them apart
+                ok = open_ & (np.linalg.norm(rm + s_try * ro, axis=1) >= min_dist_m)
                 need[ok] = s_try
-                alive &= ok
+                open_ &= ~ok
+            need[open_] = 0.0
             idx = np.flatnonzero(bad)
             scale[i, idx] = np.minimum(scale[i, idx], need)
             scale[j, idx] = np.minimum(scale[j, idx], need)
-    touched = int((scale < 1.0).any(axis=0).sum())
-    if touched:
-        _damp_offsets(root, mark, off, scale, smooth_frames)
-    return touched
+    damped = (scale < 1.0).any(axis=0)
+    if not damped.any():
+        return None
+    _damp_offsets(root, mark, off, scale, smooth_frames)
+    return np.asarray(damped)
