@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 from gunbu.motion import MoveTags
-from gunbu.motion.titles import move_title, title_of
+from gunbu.motion.titles import move_title
 
 
 def captured(**kw) -> MoveTags:
@@ -43,5 +43,3 @@ def test_accents_floor_work_and_arms() -> None:
 
 def test_authored_and_unknown_moves_keep_their_names() -> None:
     assert move_title("step_touch", MoveTags(category="step", focus="lower", energy=0.4), 2) == "step touch"
-    assert title_of("step_touch") == "step touch"
-    assert title_of("aist_no_such_move_e1c1_8") == "aist no such move e1c1 8"

@@ -1,16 +1,15 @@
 """Readable titles for moves, computed from their tags (issue 19: captured moves' ids are not names).
 
 A captured move's id (``aist_hiphop_fm20_d24_mmh5_e3c5_8``) names its source, which a choreographer
-cannot read; lists and sheets show a title made from what the move is instead: genre, focus, length,
+cannot read; the move sheet shows a title made from what the move is instead (show sheets and the
+viewer read ids through :mod:`gunbu.move_labels`): genre, focus, length,
 level, travel and hits — ``hiphop full-body eight · walks 1.2 m left · hits 1, 3, 5&``. Authored
-and user moves keep their own names (underscores read as spaces). Ids stay what show.json and the
-command line use.
+and user moves keep their own names (underscores read as spaces).
 """
 
 from __future__ import annotations
 
 from dataclasses import replace
-from functools import cache
 
 from gunbu.motion.clip import MoveTags
 
@@ -75,27 +74,3 @@ def move_title(
         bits.append(_hits(tuple(hits)))
     title = " · ".join(bits)
     return f"{title} (mirrored)" if mirrored else title
-
-
-@cache
-def _aist() -> object:
-    from gunbu.motion.library import Library
-
-    return Library.load("aist")
-
-
-def title_of(name: str, short: bool = False) -> str:
-    """The title of a move known only by its id (count sheets, lists): a built-in captured move's
-    from its stored tags (its mirror's too), any other name as written."""
-    base = name[: -len(MIRROR_SUFFIX)] if name.endswith(MIRROR_SUFFIX) else name
-    if "aist_" in base:
-        from gunbu.motion.library import Library
-
-        try:
-            lib = _aist()
-            assert isinstance(lib, Library)
-            if base in lib:
-                return move_title(name, lib.tags_of(base), lib.counts_of(base), lib.hits_of(base), short)
-        except Exception:  # noqa: BLE001 - a title is a nicety: a damaged store shows the id
-            pass
-    return name.replace("_", " ")
