@@ -146,3 +146,12 @@ def test_generate_writes_the_count_sheets_on_request_in_japanese(tmp_path: Path)
         "paper2", out, ShowOptions(dancers=3, library="keyframed", render_audio=False, no_audio=True)
     )
     assert (again / "formations.pdf").is_file()
+
+
+def test_a_japanese_move_label_is_cut_to_the_column_by_its_width() -> None:
+    from gunbu.export.counts import MOVE_CHARS, _fit, _width
+
+    label = move_label("walk_aist_pop_fm16_d01_mpo1_e1c1_8_mirror", "ja")
+    cut = _fit(label, MOVE_CHARS)
+    assert cut.endswith("…") and sum(map(_width, cut)) <= MOVE_CHARS  # kana take two columns
+    assert _fit("Krump basic 5 · 2 counts", MOVE_CHARS) == "Krump basic 5 · 2 counts"

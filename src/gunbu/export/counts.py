@@ -12,6 +12,7 @@ about 45 eights, so several hundred small maps for a group, which separate axes 
 
 from __future__ import annotations
 
+import unicodedata
 from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
@@ -28,7 +29,7 @@ from gunbu.choreo.model import Plan
 from gunbu.errors import InputError
 from gunbu.export.palette import dancer_color
 from gunbu.export.sheet import _clock, _plain
-from gunbu.export.sheet_text import role_name, section_name, text
+from gunbu.export.sheet_text import role_name, section_name, text, travel_name
 from gunbu.fonts import use_sheet_fonts
 from gunbu.move_labels import move_label
 
@@ -144,8 +145,22 @@ def _line(xs: Sequence[float], ys: Sequence[float], colour: str, lw: float, dash
     return Line2D(list(xs), list(ys), color=colour, lw=lw, linestyle="--" if dashed else "-")
 
 
+def _width(ch: str) -> int:
+    """Columns a character takes: two for East Asian wide and full-width ones (kana, kanji)."""
+    return 2 if unicodedata.east_asian_width(ch) in ("W", "F") else 1
+
+
 def _fit(s: str, n: int) -> str:
-    return s if len(s) <= n else s[: n - 1] + "…"
+    """``s`` cut to ``n`` columns (a Japanese character counts two), with an ellipsis when cut."""
+    if sum(map(_width, s)) <= n:
+        return s
+    out, used = [], 1  # the ellipsis takes one
+    for ch in s:
+        used += _width(ch)
+        if used > n:
+            break
+        out.append(ch)
+    return "".join(out) + "…"
 
 
 def _row_texts(plan: Plan, row: EightRow, lang: str) -> dict[str, str]:
@@ -155,7 +170,7 @@ def _row_texts(plan: Plan, row: EightRow, lang: str) -> dict[str, str]:
     moves = "\n".join(_plain(_fit(move_label(m, lang), MOVE_CHARS)) for m in row.moves[:3])
     roles = "\n".join(role_name(r, lang) for r in row.roles[:3])
     if row.travel_kind:
-        travel = f"{_plain(row.travel_kind.replace('_', ' '))}\n{row.travel_m:.1f} m"
+        travel = f"{_plain(travel_name(row.travel_kind, lang))}\n{row.travel_m:.1f} m"
     else:
         travel = text("stand", lang)
     passes = "\n".join(dancer_title(plan, j) for j in row.passes[:4])

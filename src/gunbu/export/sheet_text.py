@@ -95,6 +95,14 @@ def section_name(label: str, lang: str = "en") -> str:
     return _SECTIONS_JA.get(label, label) if lang == "ja" else label
 
 
+_TRAVEL_JA = {"walk": "ウォーク", "step_touch": "ステップタッチ", "slide": "スライド", "jump": "ジャンプ"}
+
+
+def travel_name(kind: str, lang: str = "en") -> str:
+    """How a dancer travels (show.json ``transitions[].travel_kind``) as the sheet prints it."""
+    return _TRAVEL_JA.get(kind, kind) if lang == "ja" else kind.replace("_", " ")
+
+
 def role_name(role: str, lang: str = "en") -> str:
     """A move's role (show.json ``moves[].role``) as the sheet prints it."""
     return _ROLES_JA.get(role, role) if lang == "ja" else role
