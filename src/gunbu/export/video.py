@@ -17,6 +17,7 @@ moved into place only when ffmpeg has finished.
 from __future__ import annotations
 
 import base64
+import contextlib
 import json
 import os
 import queue
@@ -338,6 +339,11 @@ def _render(
                     _frames_to_ffmpeg(pages, proc, wanted, _Bar(progress, len(wanted)))
                 except BaseException as e:
                     proc.kill()
+                    # The killed ffmpeg's pipe may still hold frame bytes: closing it would raise
+                    # BrokenPipeError over the real error (seen once in a fresh clone's make test).
+                    with contextlib.suppress(OSError):
+                        if proc.stdin is not None:
+                            proc.stdin.close()
                     if type(e).__module__.startswith("playwright"):  # the page failed or the browser died
                         why = re.sub(r"^\w+\.\w+: ", "", str(e).splitlines()[0])  # "Page.evaluate: …"
                         raise GunbuError(f"Chromium stopped rendering: {why}") from None
