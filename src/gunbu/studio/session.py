@@ -43,8 +43,6 @@ class Session:
     saved_revision: int = 0  # the revision the show folder holds
     preview: tuple[int, str] | None = None  # (revision, show.html of that plan, baked but not saved)
     lang: str = "en"  # the language of the sheets and the page it writes (generate --lang)
-    style: str = "auto"  # the show's --style (show.json options), danced again by every re-plan
-    exports: tuple[str, ...] = ()  # the show's --export files, written again on save
 
     @property
     def n_dancers(self) -> int:
@@ -53,6 +51,17 @@ class Session:
     @property
     def seed(self) -> int:
         return int(self.show.get("seed", 0))
+
+    @property
+    def style(self) -> str:
+        """The show's --style (show.json ``options``; absent in older shows: auto), danced again by
+        every re-plan."""
+        return str((self.show.get("options") or {}).get("style", "auto"))
+
+    @property
+    def exports(self) -> tuple[str, ...]:
+        """The show's --export files (show.json ``options``), written again on save."""
+        return tuple((self.show.get("options") or {}).get("exports", ()))
 
     def edits_document(self) -> dict[str, Any]:
         return edits_to_dict(self.edits)
@@ -249,8 +258,6 @@ def open_session(
         stage,
         edits,
         lang=lang or show_lang(folder / "show.html"),
-        style=str(opts.get("style", "auto")),
-        exports=tuple(opts.get("exports", ())),
     )
     if edits.pins_planning or edits.names:
         s.replan(edits_to_dict(edits))
