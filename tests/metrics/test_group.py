@@ -13,7 +13,6 @@ from gunbu.metrics.group import (
     collision_frame_rate,
     min_body_gap_m,
     path_crossings,
-    polylines_intersect,
     travel_against_optimum,
 )
 
@@ -54,9 +53,56 @@ def test_parallel_paths_do_not_cross_and_keep_their_gap():
 def test_a_curved_path_around_the_other_does_not_cross():
     straight = np.array([[0.0, 0.0], [0.0, 4.0]])
     around = np.array([[-1.0, 2.0], [-1.0, 5.0], [1.0, 5.0], [1.0, 2.0]])  # a U over the top end
-    assert not polylines_intersect(straight, around)
+    assert path_crossings([straight, around]) == 0
     through = np.array([[-1.0, 2.0], [1.0, 2.0]])
-    assert polylines_intersect(straight, through)
+    assert path_crossings([straight, through]) == 1
+
+
+def sampled(start, end, depart: float, arrive: float, samples: int = 17) -> np.ndarray:
+    """A straight walk sampled evenly in time over the transition (show.json), moving in [depart, arrive]."""
+    u = np.linspace(0.0, 1.0, samples)
+    v = np.clip((u - depart) / (arrive - depart), 0.0, 1.0)[:, None]
+    return np.round(np.asarray(start) + v * (np.asarray(end) - np.asarray(start)), 4)
+
+
+def test_a_handover_is_not_a_crossing_but_arriving_before_the_other_left_is():
+    # B leaves (0, 0) in the first half; A arrives there in the second half: a handover.
+    leaver = sampled([0.0, 0.0], [0.0, 2.0], 0.0, 0.5)
+    arriver = sampled([-2.0, -1.0], [0.0, 0.0], 0.5, 1.0)
+    assert path_crossings([leaver, arriver]) == 0
+    # A is on the spot before B has left it: the same floor paths, a crossing.
+    late = sampled([0.0, 0.0], [0.0, 2.0], 0.75, 1.0)
+    early = sampled([-2.0, -1.0], [0.0, 0.0], 0.0, 0.5)
+    assert path_crossings([late, early]) == 1
+
+
+def test_arriving_on_a_standing_dancers_spot_or_touching_a_path_mid_way_is_a_crossing():
+    standing = sampled([0.0, 0.0], [0.0, 0.0], 0.0, 1.0)
+    arriver = sampled([-2.0, 0.0], [0.0, 0.0], 0.0, 1.0)
+    assert path_crossings([standing, arriver]) == 1
+    row = sampled([-2.0, 1.0], [2.0, 1.0], 0.0, 1.0)
+    up = sampled([0.0, -1.0], [0.0, 1.0], 0.0, 1.0)  # ends on the middle of the row's path
+    assert path_crossings([row, up]) == 1
+
+
+def test_a_train_along_a_row_is_not_a_crossing_an_overtake_is():
+    front = sampled([0.0, 1.0], [2.0, 1.0], 0.0, 1.0)
+    back = sampled([-1.0, 1.0], [1.0, 1.0], 0.0, 1.0)  # ends where the front one was, order kept
+    assert path_crossings([front, back]) == 0
+    overtake = sampled([-1.0, 1.0], [3.0, 1.0], 0.0, 1.0)
+    assert path_crossings([front, overtake]) == 1
+
+
+def test_the_measure_and_the_planner_agree_on_a_staggered_transition():
+    from gunbu.stage.transition import transition_crossings
+
+    start = np.array([[0.0, 0.0], [-2.0, -1.0], [1.5, 0.0]])
+    end = np.array([[0.0, 2.0], [0.0, 0.0], [1.5, 0.0]])
+    for window in ([[0.0, 0.5], [0.5, 1.0], [0.0, 1.0]], [[0.75, 1.0], [0.0, 0.5], [0.0, 1.0]]):
+        w = np.array(window)
+        planner = len(transition_crossings(start, end, w, np.zeros((3, 2))))
+        paths = [sampled(start[k], end[k], w[k, 0], w[k, 1]) for k in range(3)]
+        assert path_crossings(paths) == planner
 
 
 def test_walking_through_a_standing_dancer_is_a_crossing():

@@ -1,7 +1,8 @@
 """Group measures: crossings, collisions, clearance and travel against the optimum.
 
 - **Path crossings per transition** — METHOD §3.4, eq. (1) demands N_intersect = 0: the number of
-  dancer pairs whose floor paths (polylines) intersect during one transition.
+  dancer pairs whose floor paths (polylines) cross during one transition, by the one rule the planner
+  keeps (docs/STAGE.md "What counts as a crossing": a handover and a train are not crossings).
 - **Collision frame rate** — the share of frames in which any two dancers' centres are closer than
   2 × body radius. Learned group-dance models report trajectory-intersection frequencies of
   0.10–0.36 (GCD, Le et al. CVPR 2023; TCDiff, Dai et al. AAAI 2025, as quoted in the issue).
@@ -19,7 +20,7 @@ import numpy as np
 from scipy.optimize import linear_sum_assignment
 from scipy.spatial.distance import pdist
 
-_EPS = 1e-9
+from gunbu.stage.geometry import path_crossing_pairs, timed_paths
 
 
 def min_pair_distance_m(positions_m: np.ndarray) -> np.ndarray:
@@ -64,56 +65,13 @@ def off_stage_frame_rate(
     return float(np.mean(out.any(axis=1)))
 
 
-def _orient(a: np.ndarray, b: np.ndarray, c: np.ndarray) -> np.ndarray:
-    """Sign of the turn a→b→c (broadcast over leading axes): +1 left, −1 right, 0 collinear."""
-    v = (b[..., 0] - a[..., 0]) * (c[..., 1] - a[..., 1]) - (b[..., 1] - a[..., 1]) * (c[..., 0] - a[..., 0])
-    return np.where(np.abs(v) < _EPS, 0, np.sign(v))
-
-
-def _on_segment(a: np.ndarray, b: np.ndarray, c: np.ndarray) -> np.ndarray:
-    """Whether collinear point c lies within the bounding box of segment a-b."""
-    return (
-        (np.minimum(a[..., 0], b[..., 0]) - _EPS <= c[..., 0])
-        & (c[..., 0] <= np.maximum(a[..., 0], b[..., 0]) + _EPS)
-        & (np.minimum(a[..., 1], b[..., 1]) - _EPS <= c[..., 1])
-        & (c[..., 1] <= np.maximum(a[..., 1], b[..., 1]) + _EPS)
-    )
-
-
-def polylines_intersect(p: np.ndarray, q: np.ndarray) -> bool:
-    """Whether two floor paths (K, 2) and (L, 2) touch or cross anywhere (a point path is allowed)."""
-    p = np.asarray(p, dtype=float).reshape(-1, 2)
-    q = np.asarray(q, dtype=float).reshape(-1, 2)
-    if len(p) == 1:
-        p = np.vstack([p, p])
-    if len(q) == 1:
-        q = np.vstack([q, q])
-    a, b = p[:-1, None], p[1:, None]  # (K-1, 1, 2)
-    c, d = q[None, :-1], q[None, 1:]  # (1, L-1, 2)
-    a, b, c, d = np.broadcast_arrays(a, b, c, d)
-    o1, o2, o3, o4 = _orient(a, b, c), _orient(a, b, d), _orient(c, d, a), _orient(c, d, b)
-    proper = (o1 * o2 < 0) & (o3 * o4 < 0)
-    touch = (
-        ((o1 == 0) & _on_segment(a, b, c))
-        | ((o2 == 0) & _on_segment(a, b, d))
-        | ((o3 == 0) & _on_segment(c, d, a))
-        | ((o4 == 0) & _on_segment(c, d, b))
-    )
-    return bool(np.any(proper | touch))
-
-
 def path_crossings(paths_m: list[np.ndarray] | np.ndarray) -> int:
-    """Number of dancer pairs whose paths of one transition touch or cross (METHOD eq. (1) N_intersect)."""
-    paths = [np.asarray(p, dtype=float).reshape(-1, 2) for p in paths_m]
-    n = 0
-    for i in range(len(paths)):
-        lo_i, hi_i = paths[i].min(axis=0), paths[i].max(axis=0)
-        for j in range(i + 1, len(paths)):
-            lo_j, hi_j = paths[j].min(axis=0), paths[j].max(axis=0)
-            if np.any(lo_i > hi_j + _EPS) or np.any(lo_j > hi_i + _EPS):
-                continue  # bounding boxes apart: cannot meet
-            n += polylines_intersect(paths[i], paths[j])
-    return n
+    """Number of dancer pairs whose paths of one transition cross (METHOD eq. (1) N_intersect), by the
+    planner's own rule (:func:`gunbu.stage.geometry.path_crossing_pairs`): paths sampled evenly in time
+    (show.json), so a handover (one arrives where another has already left) and a train are told apart
+    from a touch by when each dancer leaves and arrives."""
+    paths, depart, arrive = timed_paths([np.asarray(p, dtype=float).reshape(-1, 2) for p in paths_m])
+    return len(path_crossing_pairs(paths, depart, arrive))
 
 
 def path_length_m(path_m: np.ndarray) -> float:

@@ -189,3 +189,93 @@ def piecewise_min_distance(a0: np.ndarray, a1: np.ndarray) -> np.ndarray:
     closest = a0 + t[..., None] * d
     value: np.ndarray = np.linalg.norm(closest, axis=-1)
     return value
+
+
+def path_crossing_pairs(
+    paths: list[np.ndarray], depart: np.ndarray | None = None, arrive: np.ndarray | None = None
+) -> np.ndarray:
+    """Pairs (K, 2), i < j, of dancers whose floor paths of one transition cross: **the** crossing rule
+    of the planner and of the measures (docs/STAGE.md "What counts as a crossing").
+
+    ``paths[k]`` is the polyline (K_k, 2) dancer k walks (waits left out), ``depart[k]`` / ``arrive[k]``
+    when it leaves its start and reaches its end, as a share of the transition (default 0 and 1). Two
+    paths cross when they meet anywhere (a proper crossing, a touch, a path through a standing dancer,
+    a head-on or overtaking overlap), except a **handover** — one arrives on the very spot where the
+    other's path starts, after the other has left it — and a **train** (:func:`crossing_mask`). A dancer
+    who stays is on its spot the whole time, so arriving on it or leaving from it is never a handover.
+    """
+    n = len(paths)
+    if n < 2:
+        return np.zeros((0, 2), dtype=int)
+    lines = [np.asarray(p, dtype=float).reshape(-1, 2) for p in paths]
+    lines = [np.vstack([p, p]) if len(p) == 1 else p for p in lines]
+    dep = np.zeros(n) if depart is None else np.asarray(depart, dtype=float).copy()
+    arr = np.ones(n) if arrive is None else np.asarray(arrive, dtype=float).copy()
+    still = np.array([float(np.abs(p - p[0]).max()) <= POINT_EPS for p in lines])
+    dep[still], arr[still] = 1.0, 0.0
+    lo = np.array([p.min(axis=0) for p in lines])
+    hi = np.array([p.max(axis=0) for p in lines])
+    i, j = np.triu_indices(n, 1)
+    near = np.all(lo[i] <= hi[j] + POINT_EPS, axis=1) & np.all(lo[j] <= hi[i] + POINT_EPS, axis=1)
+    parts: list[list[np.ndarray]] = [[] for _ in range(8)]
+    owner: list[np.ndarray] = []
+    for a, b in zip(i[near], j[near], strict=True):
+        s, t = len(lines[a]) - 1, len(lines[b]) - 1
+        si, tj = (g.ravel() for g in np.meshgrid(np.arange(s), np.arange(t), indexing="ij"))
+        cols = (
+            lines[a][si],
+            lines[a][si + 1],
+            lines[b][tj],
+            lines[b][tj + 1],
+            si == 0,
+            (si == s - 1) & (arr[a] > dep[b]),  # a arrives on b's start only after b has left it
+            tj == 0,
+            (tj == t - 1) & (arr[b] > dep[a]),
+        )
+        for part, col in zip(parts, cols, strict=True):
+            part.append(col)
+        owner.append(np.full(len(si), len(owner)))
+    if not owner:
+        return np.zeros((0, 2), dtype=int)
+    hit = crossing_mask(*(np.concatenate(part) for part in parts))
+    pairs = np.column_stack([i[near], j[near]])
+    value: np.ndarray = pairs[np.unique(np.concatenate(owner)[hit])].reshape(-1, 2)
+    return value
+
+
+def timed_paths(
+    samples: list[np.ndarray], tol_m: float = 1e-3
+) -> tuple[list[np.ndarray], np.ndarray, np.ndarray]:
+    """The floor paths and departure / arrival times (shares of the transition) of paths sampled
+    evenly in time (show.json ``transitions[].paths``: a dancer who waits shows as repeated points),
+    for :func:`path_crossing_pairs`. A path whose samples all lie within ``tol_m`` of its straight line
+    (the file's rounding) is that straight line."""
+    out, dep, arr = [], [], []
+    for p in samples:
+        p = np.asarray(p, dtype=float).reshape(-1, 2)
+        m = len(p) - 1
+        if m < 1:
+            out.append(p)
+            dep.append(0.0)
+            arr.append(1.0)
+            continue
+        at_start = np.linalg.norm(p - p[0], axis=1) <= tol_m
+        at_end = np.linalg.norm(p - p[-1], axis=1) <= tol_m
+        a = _run_length(at_start) - 1  # the last sample of the wait at the start
+        b = m + 1 - _run_length(at_end[::-1])  # the first sample of the wait at the end
+        line = np.vstack([p[0], p[a + 1 : b], p[-1]]) if b > a else p[[0, -1]]
+        chord = line[-1] - line[0]
+        size = float(np.linalg.norm(chord))
+        if size > 0:
+            off = np.abs(chord[0] * (line[:, 1] - line[0, 1]) - chord[1] * (line[:, 0] - line[0, 0])) / size
+            if float(off.max()) <= tol_m:
+                line = line[[0, -1]]
+        out.append(line)
+        dep.append(a / m)
+        arr.append(b / m)
+    return out, np.array(dep), np.array(arr)
+
+
+def _run_length(flags: np.ndarray) -> int:
+    """How many leading entries of ``flags`` are True."""
+    return int(np.argmin(flags)) if not flags.all() else len(flags)

@@ -6,7 +6,8 @@ a **ripple** (left to right, one group a count after the other, each walking the
 on the count the music marks), a **peel-off** (the outer dancers leave first, the centre last) or a
 **centre-out** opening. The paths (and so eq. (1)'s assignment and its zero crossings) stay as they
 are; only each dancer's moving window changes, on whole counts, and a design is kept only when the
-exact clearance over the new timing still holds (:func:`gunbu.stage.paths.min_clearance`).
+exact clearance over the new timing still holds (:func:`gunbu.stage.paths.min_clearance`) and no
+handover runs out of order (:func:`gunbu.stage.geometry.path_crossing_pairs`).
 """
 
 from __future__ import annotations
@@ -17,7 +18,7 @@ import numpy as np
 
 from gunbu.stage.model import Stage
 from gunbu.stage.paths import min_clearance
-from gunbu.stage.transition import Transition
+from gunbu.stage.transition import Transition, transition_crossings
 
 # kind -> (what orders the groups, whether they arrive together)
 DESIGNS: dict[str, tuple[str, bool]] = {
@@ -80,6 +81,8 @@ def designed(
     clearance = min_clearance(tr.start, tr.end, window, tr.detour_m)
     if clearance < stage.min_clearance_m - 1e-9:
         return None
+    if len(transition_crossings(tr.start, tr.end, window, tr.detour_m)) > len(tr.crossing_pairs()):
+        return None  # a handover out of order (someone arrives on a spot not yet left): a crossing
     note = f"{kind.replace('_', ' ')}: {n_groups} groups, {step} count(s) apart"
     return dataclasses.replace(tr, window=window, min_clearance_m=clearance, note=note)
 

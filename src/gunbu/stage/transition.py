@@ -24,6 +24,7 @@ import numpy as np
 from gunbu.errors import InputError
 from gunbu.stage.assignment import Option, assign, uncross, variants
 from gunbu.stage.audience import front_centre_place
+from gunbu.stage.geometry import path_crossing_pairs
 from gunbu.stage.model import Formation, Stage
 from gunbu.stage.params import TRANSITION
 from gunbu.stage.paths import min_clearance, path_lengths, path_points, path_progress
@@ -63,6 +64,11 @@ class Transition:
     def distances_m(self) -> np.ndarray:
         """Path length per dancer (curved paths measured along the curve)."""
         return path_lengths(self.start, self.end, self.detour_m)
+
+    def crossing_pairs(self) -> np.ndarray:
+        """Pairs of dancers whose paths cross by the one rule of planner and measures
+        (:func:`~gunbu.stage.geometry.path_crossing_pairs`; curved paths as fine polylines)."""
+        return transition_crossings(self.start, self.end, self.window, self.detour_m)
 
     def speeds_m_per_frame(self, n_frames: int) -> np.ndarray:
         """METHOD §3.4: speed = distance / frames (over each dancer's own moving window)."""
@@ -108,11 +114,27 @@ class Transition:
         }
 
 
+def transition_crossings(
+    start: np.ndarray, end: np.ndarray, window: np.ndarray, detour: np.ndarray
+) -> np.ndarray:
+    """:func:`~gunbu.stage.geometry.path_crossing_pairs` of straight (and sine-curved) paths walked
+    during each dancer's window."""
+    n = len(start)
+    window = np.tile([0.0, 1.0], (n, 1)) if len(window) != n else window
+    v = np.linspace(0.0, 1.0, TRANSITION.repair.curve_samples)[:, None]
+    lines = [
+        path_points(start[k : k + 1], end[k : k + 1], detour[k : k + 1], v)[:, 0]
+        if len(detour) == n and np.any(detour[k] != 0.0)
+        else np.vstack([start[k], end[k]])
+        for k in range(n)
+    ]
+    return path_crossing_pairs(lines, window[:, 0], window[:, 1])
+
+
 def _build(
     current: np.ndarray,
     opt: Option,
     fix: str,
-    crossings: int,
     window: np.ndarray | None = None,
     detour: np.ndarray | None = None,
     note: str = "",
@@ -128,7 +150,7 @@ def _build(
         end=end,
         formation=opt.formation,
         assignment=opt.assignment.copy(),
-        crossings=int(crossings),
+        crossings=len(transition_crossings(current, end, window, detour)),
         total_distance_m=float(lengths.sum()),
         longest_distance_m=float(lengths.max()) if n else 0.0,
         min_clearance_m=min_clearance(current, end, window, detour) if clearance is None else clearance,
@@ -186,11 +208,11 @@ def plan_transition(
         end = opt.formation.positions[opt.assignment]
         clearance = min_clearance(cur, end)
         if clearance >= need:
-            return _build(cur, opt, "none" if opt is free[0] else "candidate", 0, clearance=clearance)
+            return _build(cur, opt, "none" if opt is free[0] else "candidate", clearance=clearance)
     if not free:
         # No crossing-free assignment at all (only possible for pathological inputs): report it.
         assert fallback is not None
-        return _build(cur, fallback[0], "none", fallback[1], note="no crossing-free assignment found")
+        return _build(cur, fallback[0], "none", note="no crossing-free assignment found")
 
     # Clearance fixes, least intrusive first, each tried on the few best crossing-free options.
     # Timing and path fixes touch only the dancers involved and keep the chosen formation where it
@@ -226,12 +248,12 @@ def plan_transition(
             uncross(cur, opt, 4 * n) == 0
             and min_clearance(cur, opt.formation.positions[opt.assignment]) >= need
         ):
-            return _build(cur, opt, "candidate", 0)
-    return _build(cur, free[0], "none", 0, note="clearance could not be fixed")
+            return _build(cur, opt, "candidate")
+    return _build(cur, free[0], "none", note="clearance could not be fixed")
 
 
 def _repaired(cur: np.ndarray, r: Repaired) -> Transition:
-    return _build(cur, r.option, r.fix, 0, window=r.window, detour=r.detour, note=r.note)
+    return _build(cur, r.option, r.fix, window=r.window, detour=r.detour, note=r.note)
 
 
 def plan_pinned(
@@ -257,7 +279,7 @@ def plan_pinned(
             continue
         end = f.positions[opt.assignment]
         if min_clearance(cur, end) >= need:
-            tr = _build(cur, opt, "none", 0)
+            tr = _build(cur, opt, "none")
         else:
             fixed = fix_motion(cur, opt, stage, need, stagger=True, curve=True, swap=False)
             if fixed is None:
