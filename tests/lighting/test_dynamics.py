@@ -74,3 +74,40 @@ def test_only_the_loudest_choruses_are_the_peak_when_most_of_the_song_is_chorus(
     assert level[2] == 1.0  # the loudest chorus
     assert all(level[i] <= 1.0 - DYNAMICS.peak_gap + 1e-9 for i in (0, 1, 3, 4))
     assert level[4] > level[1] > level[3]  # the others by their intensity
+
+
+def test_a_chorus_whose_effect_leaves_spots_dark_still_outshines_the_verse():
+    # The chorus's effect lights half the spots at full (mean 0.5), the verse's all ten at 0.8: a spot
+    # cannot go above full, so the verse must come down to its level under what the chorus reached.
+    from gunbu.lighting.cues import LightCue, LightTrack
+    from gunbu.lighting.dynamics import apply_dynamics
+    from gunbu.music.model import MusicAnalysis, Section
+
+    c, labels, inten = 16, ["intro", "A", "chorus"], [0.2, 0.6, 0.9]
+    secs = tuple(
+        Section(lab, i * c * 0.5, (i + 1) * c * 0.5, i * c, (i + 1) * c) for i, lab in enumerate(labels)
+    )
+    music = MusicAnalysis(
+        duration_s=3 * c * 0.5,
+        tempo_bpm=120.0,
+        counts_s=tuple(i * 0.5 for i in range(3 * c)),
+        downbeats_s=(),
+        eights=(),
+        sections=secs,
+        accents=(),
+        repetitions=(),
+        intensity=tuple(v for v in inten for _ in range(c)),
+    )
+
+    def cues(levels: tuple[float, float, float]) -> list[LightCue]:
+        out = []
+        for i, lv in enumerate(levels):
+            for t in (i * c * 0.5, (i + 1) * c * 0.5 - 0.01):
+                out.append(LightCue(t, "#ffffff", lv, 0.0, 0.0, "test"))
+        return out
+
+    tracks = [LightTrack(k, np.zeros(3), 20.0, cues((0.3, 0.8, 1.0 if k < 5 else 0.0))) for k in range(10)]
+    apply_dynamics(tracks, music)
+    sections = [(s.start_s, s.end_s, s.label) for s in secs]
+    ratio = tracks_light_ratio(tracks, sections)
+    assert ratio >= 1.0 / (1.0 - DYNAMICS.peak_gap) - 0.05

@@ -95,30 +95,48 @@ def _brightness_per_count(tracks: list[LightTrack], music: MusicAnalysis, sample
     return np.asarray(level).reshape(n, samples).mean(axis=1)
 
 
+def _section_means(measured: np.ndarray, music: MusicAnalysis) -> np.ndarray:
+    """Each count's section mean of ``measured`` (so the effects keep their rises and falls)."""
+    out = np.zeros(len(measured))
+    for s in music.sections:
+        a, b = int(s.start_count), int(s.end_count)
+        if b > a:
+            out[a:b] = measured[a:b].mean()
+    return out
+
+
 def apply_dynamics(tracks: list[LightTrack], music: MusicAnalysis, p: DynamicsParams = DYNAMICS) -> None:
-    """Scale every track's intensities so each section (and each count of a build) sits at its level."""
+    """Scale every track's intensities so each section (and each count of a build) sits at its level.
+
+    Two passes: the first scales to the brightest section; a spot cannot go above full, so a peak
+    whose effect leaves spots dark may fall short of it. The second measures again and sets every
+    level against the brightness the peak really reached (the ratios between sections are what the
+    audience sees)."""
     n = int(music.n_counts)
     if n == 0 or not any(tr.cues for tr in tracks):
         return
     target = count_levels(music, p)
-    measured = _brightness_per_count(tracks, music, p.samples_per_count)
-    # Section means, so the effects keep their own rises and falls within a section.
-    sec_mean = np.zeros(n)
-    for s in music.sections:
-        a, b = int(s.start_count), int(s.end_count)
-        if b > a:
-            sec_mean[a:b] = measured[a:b].mean()
+    sec_mean = _section_means(_brightness_per_count(tracks, music, p.samples_per_count), music)
     peak = float(max(sec_mean.max(), 1e-6))
-    gain = np.clip(target * peak / np.maximum(sec_mean, 1e-6), p.min_gain, p.max_gain)
+    _scale(tracks, music, np.clip(target * peak / np.maximum(sec_mean, 1e-6), p.min_gain, p.max_gain))
+    sec_mean = _section_means(_brightness_per_count(tracks, music, p.samples_per_count), music)
+    top = target >= 1.0
+    reached = float(sec_mean[top].mean()) if top.any() else float(sec_mean.max())
+    gain = np.clip(target * reached / np.maximum(sec_mean, 1e-6), p.min_gain, p.max_gain)
+    _scale(tracks, music, np.where(top, np.maximum(gain, 1.0), gain))
+
+
+def _scale(tracks: list[LightTrack], music: MusicAnalysis, gain: np.ndarray) -> None:
+    """Multiply each cue's intensity by its count's ``gain`` (at most full), with a cue on every count
+    where the gain changes, so the level steps (and builds) where it should."""
+    n = int(music.n_counts)
     starts = np.array([music.count_to_s(k) for k in range(n)])
+    steps = [k for k in range(1, n) if abs(gain[k] - gain[k - 1]) > 1e-6]
     for tr in tracks:
         if not tr.cues:
             continue
-        # Cues on every count where the gain changes, so the level steps (and builds) where it should.
-        steps = [k for k in range(1, n) if abs(gain[k] - gain[k - 1]) > 1e-6]
-        extra = [float(starts[k]) for k in steps]
         have = {round(c.t_s, 6) for c in tr.cues}
-        new = [float(t) for t in extra if round(t, 6) not in have]
+        new = [float(starts[k]) for k in steps if round(float(starts[k]), 6) not in have]
         if new:
             st = tr.state_at(np.array(new))
             tr.cues = sorted(
