@@ -3,8 +3,8 @@
 For each song and group size: Gunbu's plan (gunbu.choreo.plan), measured by gunbu.metrics.staging on
 the plan's formations, transitions and moves exactly as `gunbu evaluate` reads them from show.json:
 hidden share (house view), distinct front-centre dancers, stage depth used, staggered/sequential
-transitions, canons (offsets, stage order), featured spans; and the earlier guarantees (crossings,
-clearance). With 7 dancers the show is also baked and lit (gunbu.lighting.design_lights) and the
+transitions, canons (offsets, stage order), featured spans; and the earlier guarantees (crossings by
+the one rule of planner and measures, ``gunbu.stage.geometry.path_crossing_pairs``; clearance). With 7 dancers the show is also baked and lit (gunbu.lighting.design_lights) and the
 chorus / verse light-intensity ratio is measured on the **human** section labels of the song
 (sections/*.sections.txt) as well as on Gunbu's own.
 
@@ -115,7 +115,7 @@ def measure_song(path: Path, seed: int, library_name: str = "aist") -> dict:
             sum(1 for c in canons if c["stage_order"]) / len(canons) if canons else float("nan")
         )
         m["canon_offsets"] = sorted({c["offset_counts"] for c in canons})
-        m["crossings"] = sum(int(t.transition.crossings) for t in p.transitions)
+        m["crossings"] = sum(len(t.transition.crossing_pairs()) for t in p.transitions)  # the one rule
         m["min_clearance_m"] = min(
             (float(t.transition.min_clearance_m) for t in p.transitions), default=math.inf
         )
