@@ -67,3 +67,27 @@ def test_dancers_who_stay_are_in_the_first_group() -> None:
     start = np.array([[0.0, 0.0], [1.0, 0.0], [2.0, 0.0]])
     g = departure_groups(start, np.array([False, True, True]), "x", 4)
     assert g[0] == 0 and g[1] < g[2]
+
+
+def test_the_planner_and_the_measure_count_crossings_by_one_rule_on_designed_transitions() -> None:
+    # Every designed timing between library formations: the planner's count (the rule on its final
+    # paths) and gunbu evaluate's (the rule on show.json's rounded paths sampled in time) agree, at 0.
+    from gunbu.canonical import rounded
+    from gunbu.metrics.group import path_crossings
+    from gunbu.show.document import _transition_paths
+
+    pool = patterns(7, STAGE)
+    checked = 0
+    for a in pool[:6]:
+        for b in pool[:6]:
+            if a.name == b.name:
+                continue
+            tr = plan_transition(a.positions, [b], STAGE)
+            for kind in sorted(DESIGNS):
+                out = designed(tr, kind, 8, STAGE, 2, 0.84)
+                if out is None:
+                    continue
+                paths = [np.asarray(p, dtype=float) for p in rounded(_transition_paths(out, 8))]
+                assert out.crossings == len(out.crossing_pairs()) == path_crossings(paths) == 0
+                checked += 1
+    assert checked >= 10

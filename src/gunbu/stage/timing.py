@@ -81,10 +81,11 @@ def designed(
     clearance = min_clearance(tr.start, tr.end, window, tr.detour_m)
     if clearance < stage.min_clearance_m - 1e-9:
         return None
-    if len(transition_crossings(tr.start, tr.end, window, tr.detour_m)) > len(tr.crossing_pairs()):
+    crossings = len(transition_crossings(tr.start, tr.end, window, tr.detour_m))
+    if crossings > tr.crossings:
         return None  # a handover out of order (someone arrives on a spot not yet left): a crossing
     note = f"{kind.replace('_', ' ')}: {n_groups} groups, {step} count(s) apart"
-    return dataclasses.replace(tr, window=window, min_clearance_m=clearance, note=note)
+    return dataclasses.replace(tr, window=window, min_clearance_m=clearance, crossings=crossings, note=note)
 
 
 def own_counts(tr: Transition, start_count: int, end_count: int) -> tuple[list[float], list[float]]:
