@@ -129,11 +129,7 @@ def main() -> int:
         for n in DANCERS
     }
     failures: list[str] = []
-    done = 0
-    for f in files:
-        if not budget.fits():
-            log(f"stopping early to stay within the {budget.seconds:.0f} s budget")
-            break
+    for f in budget.take(files):
         music = analyze(f)
         for n in DANCERS:
             t = time.perf_counter()
@@ -183,12 +179,10 @@ def main() -> int:
                 failures.append(
                     f"{f.stem} n={n}: crossings {c['crossings']}, clearance {c['min_clearance_m']:.3f} m"
                 )
-        done += 1
-        budget.done()
-        log(f"{f.stem} done ({done}/{len(files)})")
+        log(f"{f.stem} done ({budget.taken}/{len(files)})")
 
     out += [
-        f"### Plan checks on {done} RWC dev songs (seed 0, default 10 x 8 m stage)",
+        f"### Plan checks on {budget.taken} RWC dev songs (seed 0, default 10 x 8 m stage)",
         "",
         "| dancers | plans | every count one move | formations ≥ 16 counts | crossings | min clearance (m) "
         "| accents ≥ 0.5 unmet | songs needing non-unison | of those < 25 % non-unison eights "
@@ -215,7 +209,7 @@ def main() -> int:
     else:
         out.append("Every plan met every target.")
     out.append("")
-    out.append(budget.note(done, len(files), "songs", "bench/bench_choreo.py"))
+    out.append(budget.note(budget.taken, len(files), "songs", "bench/bench_choreo.py"))
     print("\n".join(out))
     return 0
 

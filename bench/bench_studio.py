@@ -171,9 +171,7 @@ def random_pins(n_songs: int) -> list[str]:
     done = kept = errors = 0
     worst = float("inf")
     files = sorted((RWC / "midi").glob("*.mid"))[:n_songs]
-    for f in files:
-        if not budget.fits():
-            break
+    for f in budget.take(files):
         music = analyze(f)
         p0 = plan(music, 7, library, Stage(), 0)
         doc = random_edits(p0, np.random.default_rng(done), moves)
@@ -184,7 +182,6 @@ def random_pins(n_songs: int) -> list[str]:
             errors += 1
             log(f"bench_studio: {f.stem}: {exc}")
             continue
-        budget.done()
         c = check_plan(p)
         worst = min(worst, c["min_clearance_m"])
         kept += (
