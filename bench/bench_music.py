@@ -53,6 +53,7 @@ from music_eval import (  # noqa: E402
     sung_scores,
 )
 from pop909_eval import intervals_from_bounds, pop909_reference, pop909_tokens  # noqa: E402
+from summary import Budget  # noqa: E402
 
 DATA = ROOT.parent / "shared" / "data" / "music"
 
@@ -178,10 +179,14 @@ def bench_rwc(per_song: bool, cv: bool = True) -> dict:
 
 
 # ---------------------------------------------------------------------------------------------- POP909
-def bench_pop909(per_song: bool, step: int = 1) -> dict:
+def bench_pop909(per_song: bool, step: int = 1, budget: Budget | None = None) -> dict:
+    """POP909 boundaries and sung/instrumental labels; under ``make bench`` the songs stop when the
+    script's share would run out (the section says how many of them were measured)."""
     d = DATA / "pop909_dev"
     rows = []
-    for song in sorted(p for p in d.iterdir() if p.is_dir())[::step]:
+    budget = budget or Budget(0)
+    songs = sorted(p for p in d.iterdir() if p.is_dir())[::step]
+    for song in budget.take(songs):
         pairs = [pop909_reference(song, f) for f in ("human_label1.txt", "human_label2.txt")]
         if pairs[0] is None:
             continue
@@ -213,7 +218,8 @@ def bench_pop909(per_song: bool, step: int = 1) -> dict:
     keys += ["sung_acc_l1", "sung_acc_l2", "inst_found_l1", "inst_found_l2"]
     mean = {k: float(np.nanmean([r.get(k, np.nan) for r in rows])) for k in keys}
     log(f"POP909 dev ({len(rows)} songs) mean: " + ", ".join(f"{k} {mean[k]:.3f}" for k in keys))
-    return {"rows": rows, "mean": mean, "keys": keys}
+    note = budget.note(budget.taken, len(songs), "POP909 songs", "bench/bench_music.py --only pop909")
+    return {"rows": rows, "mean": mean, "keys": keys, "note": note}
 
 
 # ---------------------------------------------------------------------------------------------- speed
@@ -371,6 +377,8 @@ def markdown(rwc: dict | None, pop: dict | None, speed: dict | None, per_song: b
             f"{np.nanpercentile(f3, 25):.2f}–{np.nanpercentile(f3, 75):.2f}.",
             "",
         ]
+        if pop.get("note"):
+            out += [pop["note"], ""]
     if speed:
         out += [
             "### Speed",
@@ -407,12 +415,12 @@ def main() -> None:
     )
     ap.add_argument("--write", action="store_true", help="also write the section into docs/BENCHMARKS.md")
     args = ap.parse_args()
-    budget = float(os.environ.get("GUNBU_BENCH_BUDGET_S", "0") or 0)
-    step = args.pop909_step or (3 if 0 < budget < 300 else 1)
+    budget = Budget()  # make bench's share, counted from the start of the process
+    step = args.pop909_step or (3 if 0 < budget.seconds < 300 else 1)
     speed = bench_speed() if args.only in (None, "speed") else None
     rwc = bench_rwc(args.per_song) if args.only in (None, "rwc") and (DATA / "rwc_pop_dev").is_dir() else None
     pop = (
-        bench_pop909(args.per_song, step)
+        bench_pop909(args.per_song, step, budget)
         if args.only in (None, "pop909") and (DATA / "pop909_dev").is_dir()
         else None
     )
