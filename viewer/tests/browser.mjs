@@ -1,7 +1,8 @@
 // Headless Debian Chromium through playwright-core (never a downloaded browser), with software GL.
-import { mkdtempSync, rmSync } from 'node:fs';
+import { mkdtempSync, readFileSync, rmSync } from 'node:fs';
 import { tmpdir } from 'node:os';
 import { join } from 'node:path';
+import { pathToFileURL } from 'node:url';
 import { chromium } from 'playwright-core';
 
 export const CHROMIUM = process.env.GUNBU_CHROMIUM ?? '/usr/bin/chromium';
@@ -39,4 +40,16 @@ export async function watchedPage(browser, problems) {
   page.on('pageerror', (e) => problems.push(`page error: ${e.message}`));
   page.on('requestfailed', (r) => problems.push(`request failed: ${r.url().slice(0, 120)}`));
   return page;
+}
+
+/** Chromium on ``folder``'s show.html (``query`` appended to its URL), waited until the viewer says
+ * it is ready; returns what the suites keep: the browser, its watched page, the show.json and the URL. */
+export async function openShow(folder, problems, { query = '', timeout = 60_000 } = {}) {
+  const show = JSON.parse(readFileSync(join(folder, 'show.json'), 'utf8'));
+  const browser = await launch();
+  const page = await watchedPage(browser, problems);
+  const url = pathToFileURL(join(folder, 'show.html')).href;
+  await page.goto(`${url}${query}`);
+  await page.waitForFunction(() => window.__gunbuViewer?.ready, null, { timeout });
+  return { browser, page, show, url };
 }

@@ -6,10 +6,10 @@
 import { test, after, before } from 'node:test';
 import assert from 'node:assert/strict';
 import { execFileSync } from 'node:child_process';
-import { existsSync, mkdirSync, readFileSync } from 'node:fs';
+import { existsSync, mkdirSync } from 'node:fs';
 import { dirname, join, resolve } from 'node:path';
-import { fileURLToPath, pathToFileURL } from 'node:url';
-import { launch, watchedPage } from './browser.mjs';
+import { fileURLToPath } from 'node:url';
+import { openShow } from './browser.mjs';
 
 const here = dirname(fileURLToPath(import.meta.url));
 const viewerDir = resolve(here, '..');
@@ -67,13 +67,8 @@ const viewerTime = () => page.evaluate(() => window.__gunbuViewer.time());
 const songCount = async () => Number(await page.locator('#count').getAttribute('data-song-count'));
 
 before(async () => {
-  const folder = showFolder();
-  show = JSON.parse(readFileSync(join(folder, 'show.json'), 'utf8'));
   mkdirSync(artifacts, { recursive: true });
-  browser = await launch();
-  page = await watchedPage(browser, problems);
-  await page.goto(pathToFileURL(join(folder, 'show.html')).href);
-  await page.waitForFunction(() => window.__gunbuViewer?.ready, null, { timeout: 45_000 });
+  ({ browser, page, show } = await openShow(showFolder(), problems, { timeout: 45_000 }));
 });
 
 after(async () => {

@@ -6,10 +6,10 @@
 import { test, after, before } from 'node:test';
 import assert from 'node:assert/strict';
 import { execFileSync } from 'node:child_process';
-import { existsSync, mkdirSync, readFileSync } from 'node:fs';
+import { existsSync, mkdirSync } from 'node:fs';
 import { dirname, join, resolve } from 'node:path';
-import { fileURLToPath, pathToFileURL } from 'node:url';
-import { launch, watchedPage } from './browser.mjs';
+import { fileURLToPath } from 'node:url';
+import { openShow } from './browser.mjs';
 
 const here = dirname(fileURLToPath(import.meta.url));
 const repo = resolve(here, '..', '..');
@@ -38,14 +38,8 @@ const seek = (t) => page.evaluate((s) => window.__gunbuViewer.clock.seek(s), t);
 const pause = () => page.evaluate(() => window.__gunbuViewer.clock.pause());
 
 before(async () => {
-  const folder = showFolder();
-  show = JSON.parse(readFileSync(join(folder, 'show.json'), 'utf8'));
   mkdirSync(artifacts, { recursive: true });
-  browser = await launch();
-  page = await watchedPage(browser, problems);
-  url = pathToFileURL(join(folder, 'show.html')).href;
-  await page.goto(`${url}?lang=en`);
-  await page.waitForFunction(() => window.__gunbuViewer?.ready, null, { timeout: 60_000 });
+  ({ browser, page, show, url } = await openShow(showFolder(), problems, { query: '?lang=en' }));
 });
 
 after(async () => {
