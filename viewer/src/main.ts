@@ -2,7 +2,7 @@ import * as THREE from 'three';
 // show.html: the stage with dancers and beams, the music in sync, timeline, count and formation map.
 import { GLTFLoader, type GLTF } from 'three/addons/loaders/GLTFLoader.js';
 import './style.css';
-import { readEmbedded, type Show } from './show';
+import { readEmbedded, type EmbeddedShow, type Show } from './show';
 import { createTheatre, addHouseLights, addStageDressing } from './stage';
 import { createTroupe, simplifyBodies } from './dancers';
 import { dressDancers, readCharacters, type Wardrobe } from './characters';
@@ -62,7 +62,14 @@ async function openClock(show: Show, audio: Blob | null, bench: boolean): Promis
   return new FreeClock(show.duration_s);
 }
 
-async function init(): Promise<void> {
+/** What the page holds (show.json, scene.glb, the sound) with the options of its URL. */
+interface Page extends EmbeddedShow {
+  bench: ReturnType<typeof benchOptions>;
+  render: ReturnType<typeof renderOptions>;
+}
+
+/** The show read from the page, with the page's options; null (the error shown) when unreadable. */
+function readPage(): Page | null {
   setLang(detectLang(location.search, document.documentElement.dataset.gunbuLang ?? null, navigator.languages ?? [navigator.language]));
   translatePage(document);
   let embedded;
@@ -70,9 +77,9 @@ async function init(): Promise<void> {
     embedded = readEmbedded(document);
   } catch (e) {
     fail((e as Error).message);
-    return;
+    return null;
   }
-  const { show, glb, audio } = embedded;
+  const { show } = embedded;
   const bench = benchOptions(location.search);
   const render = renderOptions(location.search);
   document.body.classList.toggle('bench', bench !== null);
@@ -81,9 +88,16 @@ async function init(): Promise<void> {
   document.title = `${title} — Gunbu`;
   $('title').textContent = title;
   $('subtitle').textContent = `${show.dancers.length} ${t('dancers')} · ${Math.round(show.song.tempo_bpm ?? show.music.tempo_bpm)} bpm`;
+  return { ...embedded, bench, render };
+}
 
-  const stageEl = $('stage');
-  const { renderer, scene, camera } = createTheatre(stageEl, bench !== null || render !== null);
+type Theatre = ReturnType<typeof createTheatre>;
+
+/** The 3D scene: the theatre, scene.glb's stage, dancers (dressed as the page's characters say) and
+ * lights; null (the error shown) when scene.glb or a character cannot be read. */
+async function buildScene(page: Page, theatre: Theatre) {
+  const { show, glb, bench } = page;
+  const { renderer, scene } = theatre;
   const quality = parseQuality(location.search, isSoftwareRenderer(rendererName(renderer.getContext())));
   if (bench?.hide.has('beams')) quality.beams = false;
   document.body.dataset.quality = quality.level;
@@ -98,7 +112,7 @@ async function init(): Promise<void> {
       scene.add(gltf.scene);
     } catch (e) {
       fail(`scene.glb could not be read: ${(e as Error).message}`);
-      return;
+      return null;
     }
   }
   if (gltf) prepareSpots(gltf.scene, show, quality);
@@ -113,7 +127,7 @@ async function init(): Promise<void> {
       wardrobe = await dressDancers(scene, show.dancers.map((d) => gltf!.scene.getObjectByName(d.node)), characters);
     } catch (e) {
       fail(`A character could not be loaded: ${(e as Error).message}`);
-      return;
+      return null;
     }
     window.__gunbuCharacters = {
       worn: wardrobe.dressed.map((d) => (d ? { version: d.version, scale: d.scale } : null)),
@@ -121,46 +135,39 @@ async function init(): Promise<void> {
     };
   }
   const troupe = createTroupe(scene, show, gltf, quality, wardrobe);
-
   const rig = createRig(scene, show, gltf?.scene ?? null, quality, troupe.dancers, pools);
+  return { gltf, troupe, rig };
+}
 
-  const resize = () => {
-    const w = render ? render.width : bench ? bench.width : stageEl.clientWidth;
-    const h = render ? render.height : bench ? bench.height : stageEl.clientHeight;
-    renderer.setSize(w, h);
-    camera.aspect = w / h;
-    camera.updateProjectionMatrix();
+type Built = NonNullable<Awaited<ReturnType<typeof buildScene>>>;
+type Cameras = ReturnType<typeof createCameraRig>;
+
+/** A video: no page furniture, no clock of its own; the renderer outside steps the show time. */
+async function startRender(page: Page, theatre: Theatre, built: Built, cameras: Cameras): Promise<void> {
+  const { show } = page;
+  const render = page.render!;
+  const { renderer, scene, camera } = theatre;
+  const { troupe, rig } = built;
+  if (render.camera !== 'orbit') cameras.set(render.camera, render.follow);
+  const draw = (tS: number, dtS: number, drawIt: boolean) => {
+    troupe.setTime(tS, () => positionsAt(show, countAt(show.music.counts_s, tS)));
+    if (render.camera === 'orbit') placeTurntable(camera, show, tS);
+    else cameras.update(dtS);
+    if (!drawIt) return;
+    rig.update(renderer, tS, render.camera === 'top' ? 0 : 1);
+    troupe.chooseDetail(camera);
+    renderer.render(scene, camera);
   };
-  resize();
-  window.addEventListener('resize', resize);
+  window.__gunbuRender = await createRenderApi(render, show.duration_s, renderer.domElement, draw);
+  $('loading').classList.add('hidden');
+}
 
-  const cameras = createCameraRig(
-    camera,
-    renderer.domElement,
-    show,
-    troupe.dancers,
-    gltf?.scene.getObjectByName('camera_sections') ?? null,
-  );
-  // The audience and top views are framed for the window's shape: frame them again when it changes.
-  window.addEventListener('resize', () => {
-    if (cameras.mode === 'audience' || cameras.mode === 'behind' || cameras.mode === 'top') cameras.set(cameras.mode);
-  });
-  if (render) {
-    // A video: no page furniture, no clock of its own; the renderer outside steps the show time.
-    if (render.camera !== 'orbit') cameras.set(render.camera, render.follow);
-    const draw = (tS: number, dtS: number, drawIt: boolean) => {
-      troupe.setTime(tS, () => positionsAt(show, countAt(show.music.counts_s, tS)));
-      if (render.camera === 'orbit') placeTurntable(camera, show, tS);
-      else cameras.update(dtS);
-      if (!drawIt) return;
-      rig.update(renderer, tS, render.camera === 'top' ? 0 : 1);
-      troupe.chooseDetail(camera);
-      renderer.render(scene, camera);
-    };
-    window.__gunbuRender = await createRenderApi(render, show.duration_s, renderer.domElement, draw);
-    $('loading').classList.add('hidden');
-    return;
-  }
+/** The player: the clock (the sound's when it plays), timeline, count, controls, rehearsal aids,
+ * formation map, the studio's edit mode when opened by `gunbu studio`, or the frame-rate bench. */
+async function startPlayer(page: Page, theatre: Theatre, built: Built, cameras: Cameras): Promise<void> {
+  const { show, audio, bench } = page;
+  const { renderer, scene, camera } = theatre;
+  const { gltf, troupe, rig } = built;
   const clock = await openClock(show, audio, bench !== null);
   let timeline = createTimeline($('timeline'), show, (t) => clock.seek(t));
   const countDisplay = createCountDisplay($('count'), show);
@@ -222,6 +229,40 @@ async function init(): Promise<void> {
   }
   frame(performance.now());
   renderer.setAnimationLoop(frame);
+}
+
+async function init(): Promise<void> {
+  const page = readPage();
+  if (!page) return;
+  const { show, bench, render } = page;
+  const stageEl = $('stage');
+  const theatre = createTheatre(stageEl, bench !== null || render !== null);
+  const built = await buildScene(page, theatre);
+  if (!built) return;
+  const { renderer, camera } = theatre;
+  const resize = () => {
+    const w = render ? render.width : bench ? bench.width : stageEl.clientWidth;
+    const h = render ? render.height : bench ? bench.height : stageEl.clientHeight;
+    renderer.setSize(w, h);
+    camera.aspect = w / h;
+    camera.updateProjectionMatrix();
+  };
+  resize();
+  window.addEventListener('resize', resize);
+
+  const cameras = createCameraRig(
+    camera,
+    renderer.domElement,
+    show,
+    built.troupe.dancers,
+    built.gltf?.scene.getObjectByName('camera_sections') ?? null,
+  );
+  // The audience and top views are framed for the window's shape: frame them again when it changes.
+  window.addEventListener('resize', () => {
+    if (cameras.mode === 'audience' || cameras.mode === 'behind' || cameras.mode === 'top') cameras.set(cameras.mode);
+  });
+  if (render) await startRender(page, theatre, built, cameras);
+  else await startPlayer(page, theatre, built, cameras);
 }
 
 init().catch((e: unknown) => fail(`The viewer stopped: ${(e as Error).message ?? String(e)}`));
