@@ -216,9 +216,11 @@ def bench_pop909(per_song: bool, step: int = 1, budget: Budget | None = None) ->
         rows.append(row)
     keys = ["f3_l1", "f05_l1", "f3_l2", "f05_l2", "base3_l1", "base05_l1"]
     keys += ["sung_acc_l1", "sung_acc_l2", "inst_found_l1", "inst_found_l2"]
+    note = budget.note(budget.taken, len(songs), "POP909 songs", "bench/bench_music.py --only pop909")
+    if not rows:
+        return {"rows": [], "mean": {}, "keys": keys, "note": note}
     mean = {k: float(np.nanmean([r.get(k, np.nan) for r in rows])) for k in keys}
     log(f"POP909 dev ({len(rows)} songs) mean: " + ", ".join(f"{k} {mean[k]:.3f}" for k in keys))
-    note = budget.note(budget.taken, len(songs), "POP909 songs", "bench/bench_music.py --only pop909")
     return {"rows": rows, "mean": mean, "keys": keys, "note": note}
 
 
@@ -355,7 +357,9 @@ def markdown(rwc: dict | None, pop: dict | None, speed: dict | None, per_song: b
                     f"{r['chorus']:.2f} | {r['chorus_p']:.2f} | {r['base3']:.2f} | {r['base05']:.2f} |"
                 )
             out += ["", "</details>", ""]
-    if pop:
+    if pop and not pop["rows"]:
+        out += ["### POP909", "", pop["note"], ""]
+    elif pop:
         m = pop["mean"]
         f3 = np.array([r.get("f3_l1", np.nan) for r in pop["rows"]])
         out += [
