@@ -113,3 +113,21 @@ def test_held_formation_reasons_do_not_contradict_the_rule(song_plan):
         m = re.search(r"has stood (?:only )?(\d+) counts", d.reason)
         if d.rule == "held" and m:
             assert int(m.group(1)) < limit, d.reason
+
+
+def test_the_move_legend_names_every_move_the_timeline_uses(rwc_dir):  # noqa: ANN001
+    """A captured move's id is noise to a reader: the legend gives each id of the timeline its name
+    (the default, captured library; the authored moves' ids are their names and get no legend)."""
+    from gunbu.move_labels import move_label
+
+    path = rwc_dir / "midi" / "RWC_P010.mid"
+    if not path.exists():
+        pytest.skip(f"{path} is absent")
+    text = plan(analyze(path), 5, Library.vocabulary(), Stage(), 0).explain()
+    assert "\nMoves (id as --edits pins it" in text
+    legend = text.split("\nMoves (id as --edits pins it", 1)[1].splitlines()[1:]
+    named = dict(line.split(None, 1) for line in legend if line.strip())
+    timeline = set(re.findall(r"(\S+)\[\w+\] \d+–\d+", text))
+    assert timeline and timeline <= set(named), sorted(timeline - set(named))[:3]
+    for move, label in named.items():
+        assert label.strip() == move_label(move)

@@ -98,4 +98,19 @@ def explain_plan(plan: Plan) -> str:
                 if line not in said:  # the waves of one canon say the same thing once
                     said.add(line)
                     lines.append(line)
-    return "\n".join(lines) + "\n"
+    return "\n".join(lines + _move_legend(plan)) + "\n"
+
+
+def _move_legend(plan: Plan) -> list[str]:
+    """Each move of the plan once, its id (what --edits pins) beside its name on the sheets."""
+    from gunbu.move_labels import move_label
+
+    used = sorted({s.move for k in range(plan.n_dancers) for s in plan.slots_for(k)})
+    used += sorted({t.travel_move for t in plan.transitions} - set(used))
+    named = [(m, move_label(m)) for m in used]
+    if all(label == m.replace("_", " ") for m, label in named):  # authored moves read as their ids
+        return []
+    width = max(len(m) for m, _ in named)
+    return ["", "Moves (id as --edits pins it, name as the sheets print it):"] + [
+        f"  {m:<{width}}  {label}" for m, label in named
+    ]
