@@ -2,8 +2,9 @@
 
 Decoding goes through soundfile (libsndfile reads WAV, FLAC, OGG and MP3) with librosa/audioread as
 a fallback, block by block into a mono signal at a fixed analysis rate, so memory stays bounded by
-the length limit. The count grid comes from librosa's dynamic-programming beat tracker (Ellis 2007)
-with a time-varying tempo, at the dance tempo of the MIDI path; structure goes through the same
+the length limit. The count grid comes from the MIDI path's dynamic-programming beat tracker (Ellis
+2007) over librosa's onset strength, with librosa's time-varying tempo, at the dance tempo of the MIDI
+path; structure goes through the same
 :mod:`gunbu.music.structure` module as MIDI, fed with beat-synchronous chroma, MFCC, onset strength
 and loudness.
 """
@@ -22,6 +23,7 @@ from gunbu.limits import MAX_SONG_S, check_samples, native_stderr_silenced, reco
 from gunbu.music.audio_events import audio_accents, audio_repetitions
 from gunbu.music.audio_structure import recording_sections
 from gunbu.music.bounds import eight_starts, sections_from_bounds
+from gunbu.music.grid import track_beats
 from gunbu.music.model import Accent, Eight, MusicAnalysis, Section
 from gunbu.music.params import PARAMS
 
@@ -205,10 +207,14 @@ def track_counts(frames: AudioFrames, duration_s: float) -> np.ndarray:
     local = median_filter(local, size=max(3, int(8.0 * SR / HOP) | 1), mode="nearest")
     # Within 4 % the tempogram's coarse resolution is noise, not a tempo change: keep the fine tempo.
     local = np.where(np.abs(local / target - 1.0) < 0.04, target, local)
-    _, beats = librosa.beat.beat_track(
-        onset_envelope=env, sr=SR, hop_length=HOP, bpm=local, units="time", tightness=400, trim=False
+    # Ellis's DP, the MIDI path's own (gunbu.music.grid.track_beats, its tightness): one tracker for
+    # both inputs, and librosa.beat's numba kernels (2.5 s CPU to load) stay unimported. The local
+    # score is the onset strength smoothed over 1/32 of a period, as in Ellis's paper.
+    period_f = 60.0 * SR / HOP / local
+    score = gaussian_filter1d(
+        env / max(float(env.std()), 1e-12), float(np.mean(period_f)) / 32, mode="constant"
     )
-    beats = np.asarray(beats, dtype=float)
+    beats = track_beats(score, period_f, float(PARAMS.grid.tightness)) * (HOP / SR)
     period = 60.0 / target
     if len(beats) < 4:
         return np.arange(0.0, duration_s, period)
@@ -270,6 +276,17 @@ def downbeat_phase(low_c: np.ndarray, chroma_c: np.ndarray, onset_c: np.ndarray)
     return int(np.argmax(score))
 
 
+def count_energy(rms_c: np.ndarray, onset_c: np.ndarray) -> np.ndarray:
+    """Intensity per count from loudness and onset density (the audio counterparts of velocity and
+    notes), smoothed over a few counts and scaled to a peak of 1."""
+    loud = _robust01(20 * np.log10(np.maximum(rms_c, 1e-6)))
+    energy = np.clip(0.65 * loud + 0.35 * _robust01(onset_c), 0, 1)
+    if len(energy) > 2:
+        energy = gaussian_filter1d(energy, 1.5, mode="nearest")
+    value: np.ndarray = energy / energy.max() if len(energy) and energy.max() > 0 else energy
+    return value
+
+
 def analyze_recording(rec: Recording, title: str = "") -> MusicAnalysis:
     """The ``gunbu.music/1`` analysis of a decoded recording."""
     frames = frame_features(rec)
@@ -293,13 +310,8 @@ def analyze_frames(
     bars = np.arange(phase, n, 4)
     if len(bars) == 0:
         bars = np.array([0])
-    # Intensity per count from loudness and onset density (the audio counterparts of velocity/notes).
     loud = _robust01(20 * np.log10(np.maximum(rms_c, 1e-6)))
-    energy = np.clip(0.65 * loud + 0.35 * _robust01(onset_c), 0, 1)
-
-    if n > 2:
-        energy = gaussian_filter1d(energy, 1.5, mode="nearest")
-    energy = energy / energy.max() if n and energy.max() > 0 else energy
+    energy = count_energy(rms_c, onset_c)
     min_counts = int(PARAMS.structure.min_counts)
     if n >= 2 * min_counts and len(bars) >= 2:
         dyn = np.column_stack([loud, _robust01(onset_c), _robust01(np.log1p(high_c))])
@@ -344,15 +356,19 @@ def analyze_audio_with_midi(audio_path: str | Path, midi: MusicAnalysis) -> Musi
     rec_counts = track_counts(frames, rec.duration_s)
     m_counts = np.asarray(midi.counts_s)
     # Align count k of the MIDI with the recording's count k + offset, the offset chosen by the
-    # onset envelopes' cross-correlation on the count grid.
+    # cross-correlation of the two intensity curves on the count grid (like with like: the raw onset
+    # envelope against the smoothed MIDI intensity left a count either way nearly tied).
     best, best_score = 0, -np.inf
-    env_c = sync(frames.onset_env[None, :], frames.times_s, rec_counts)[0]
+    t = frames.times_s
+    rec_int = count_energy(
+        sync(frames.rms[None, :], t, rec_counts)[0], sync(frames.onset_env[None, :], t, rec_counts)[0]
+    )
     midi_int = np.asarray(midi.intensity)
     for off in range(-16, 17):
-        a = np.arange(max(0, -off), min(len(midi_int), len(env_c) - off))
+        a = np.arange(max(0, -off), min(len(midi_int), len(rec_int) - off))
         if len(a) < 8:
             continue
-        score = float(np.corrcoef(midi_int[a], env_c[a + off])[0, 1])
+        score = float(np.corrcoef(midi_int[a], rec_int[a + off])[0, 1])
         if score > best_score:
             best, best_score = off, score
     k = np.arange(len(m_counts)) + best
