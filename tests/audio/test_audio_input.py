@@ -153,3 +153,27 @@ def test_an_aiff_song_is_a_recording_the_viewer_plays(tmp_path: Path) -> None:
     assert doc["audio"] is not None and doc["audio"]["file"] == "audio.mp3"
     heard = sf.info(out / "audio.mp3")
     assert abs(heard.duration - 12.0) < 0.6, "the recording itself, not a rendering of something else"
+
+
+def test_counts_stay_on_the_beat_through_a_tempo_change(tmp_path: Path) -> None:
+    # 100 BPM for 20 s, then 112 BPM: the DP follows the local tempo instead of drifting off.
+    a, b = click_track(20.0, 100.0), click_track(20.0, 112.0)
+    p = tmp_path / "step.wav"
+    sf.write(p, np.concatenate([a, b]), SR)
+    counts = np.asarray(analyze(p).counts_s)
+    clicks = np.concatenate([0.5 + np.arange(32) * 0.6, 20.0 + 0.5 + np.arange(36) * 60 / 112])
+    clicks = clicks[(clicks > 2.0) & (clicks < 38.0)]
+    miss = np.array([np.min(np.abs(counts - c)) for c in clicks])
+    assert np.mean(miss < 0.05) > 0.9, np.round(miss, 2)
+
+
+def test_the_recording_path_does_not_load_librosas_beat_module(click_wav: Path) -> None:
+    # Its numba kernels cost ~2.5 s CPU to load: the counts come from gunbu.music.grid's DP.
+    import subprocess
+    import sys
+
+    code = "import sys; from gunbu.music import analyze; analyze(sys.argv[1]); print('librosa.beat' in sys.modules)"
+    out = subprocess.run(
+        [sys.executable, "-c", code, str(click_wav)], capture_output=True, text=True, check=True
+    )
+    assert out.stdout.strip().splitlines()[-1] == "False"
