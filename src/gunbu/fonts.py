@@ -13,6 +13,7 @@ import functools
 import logging
 import unicodedata
 from pathlib import Path
+from typing import Any
 
 # Families in the order they are preferred, with the files Debian installs them as (looked up
 # directly: matplotlib's font cache may predate the font's installation).
@@ -64,6 +65,28 @@ def use_sheet_fonts() -> str | None:
         # Fallback goes through the families named in font.family (a generic name stands for one).
         matplotlib.rcParams["font.family"] = [SHEET_FAMILY, family, "sans-serif"]
     return family
+
+
+@functools.cache
+def _latin_glyphs() -> frozenset[int]:
+    """The characters the sheets' Latin font draws."""
+    from matplotlib import font_manager
+
+    return frozenset(font_manager.get_font(font_manager.findfont(SHEET_FAMILY)).get_charmap())
+
+
+def fallback_only_where_needed(fig: Any) -> None:
+    """The texts of the matplotlib figure ``fig`` that the Latin font draws whole are given it alone:
+    matplotlib looks every text's font up through each family of the fallback chain, a fifth of the
+    formation sheet's time (issue 16). The others keep the chain; what is drawn is the same."""
+    from matplotlib.text import Text
+
+    latin = _latin_glyphs()
+    for t in fig.findobj(Text):
+        if t.get_fontfamily() != [SHEET_FAMILY] and all(
+            ord(ch) in latin or ch in "\n\t" for ch in t.get_text()
+        ):
+            t.set_fontfamily([SHEET_FAMILY])
 
 
 def needs_cjk(text: str) -> bool:

@@ -28,7 +28,7 @@ from gunbu.choreo.model import Plan, TransitionSpan
 from gunbu.errors import InputError
 from gunbu.export.palette import dancer_color, text_color_on
 from gunbu.export.sheet_text import section_name, text
-from gunbu.fonts import use_sheet_fonts
+from gunbu.fonts import fallback_only_where_needed, use_sheet_fonts
 from gunbu.move_labels import move_label
 from gunbu.music.model import MusicAnalysis
 from gunbu.stage.model import pattern_name
@@ -111,12 +111,18 @@ def draw_panel(ax: Axes, plan: Plan, index: int, small: bool = False, lang: str 
 
     Artists go in as collections with fixed limits: a long song has a dozen pages of them.
     """
+    w, d = float(plan.stage.width_m), float(plan.stage.depth_m)
+    _draw_stage(ax, w, d, 6 if small else 9, lang, small)
+    _draw_formation(ax, plan, index, small, lang)
+
+
+def _draw_formation(ax: Axes, plan: Plan, index: int, small: bool = False, lang: str = "en") -> None:
+    """What differs between the panels of a plan: the dancers, their paths and the captions."""
     stage = plan.stage
     span = plan.formations[index]
     w, d = float(stage.width_m), float(stage.depth_m)
     r = max(float(stage.body_radius_m), 0.22)
     fs = 6 if small else 9
-    _draw_stage(ax, w, d, fs, lang, small)
     pos = np.asarray(span.formation.positions, dtype=float)
     colors = [dancer_color(k) for k in range(pos.shape[0])]
     trans = next_transition(plan, index)
@@ -289,6 +295,26 @@ def _draw_dancers(
             )
 
 
+def _write_pages(pdf: PdfPages, plan: Plan, title: str, lang: str) -> None:
+    """One page per formation on one figure: the stage, the same on every page, is drawn once and
+    each page's dancers, paths and captions are taken off again after it is saved (building the
+    figure, its axes and the stage's labels for every page was a third of the sheet's time)."""
+    # Figures without pyplot: no window manager, nothing global to close, any backend.
+    fig = Figure(figsize=PAGE_IN)
+    ax = fig.add_axes((0.04, 0.03, 0.92, 0.84))
+    head = f"{title} — {plan.n_dancers} {text('dancers', lang)}"
+    fig.text(0.04, 0.965, head, fontsize=9, color="#555555", va="top")
+    _draw_stage(ax, float(plan.stage.width_m), float(plan.stage.depth_m), 9, lang)
+    stage = set(ax.get_children())
+    for i in range(len(plan.formations)):
+        _draw_formation(ax, plan, i, lang=lang)
+        fallback_only_where_needed(fig)
+        pdf.savefig(fig)
+        for artist in ax.get_children():
+            if artist not in stage:
+                artist.remove()
+
+
 def write_formation_sheet(
     plan: Plan, pdf_path: str | Path, png_path: str | Path, lang: str = "en"
 ) -> tuple[Path, Path]:
@@ -310,14 +336,7 @@ def write_formation_sheet(
                 "Producer": None,
             },
         ) as pdf:
-            for i in range(n):
-                # Figures without pyplot: no window manager, nothing global to close, any backend.
-                fig = Figure(figsize=PAGE_IN)
-                ax = fig.add_axes((0.04, 0.03, 0.92, 0.84))
-                head = f"{title} — {plan.n_dancers} {text('dancers', lang)}"
-                fig.text(0.04, 0.965, head, fontsize=9, color="#555555", va="top")
-                draw_panel(ax, plan, i, lang=lang)
-                pdf.savefig(fig)
+            _write_pages(pdf, plan, title, lang)
         cols = min(PNG_COLUMNS, n)
         rows = int(np.ceil(n / cols))
         fig = Figure(figsize=(PNG_PANEL_IN[0] * cols, PNG_PANEL_IN[1] * rows))
@@ -336,6 +355,7 @@ def write_formation_sheet(
             wspace=0.04,
             hspace=0.25,
         )
+        fallback_only_where_needed(fig)
         fig.savefig(png_path, dpi=PNG_DPI, metadata={"Software": None})
     except OSError as e:
         raise InputError(f"cannot write the formation sheet ({e.strerror}: {e.filename})") from None
