@@ -9,7 +9,7 @@
 2. Per step, in one process: CPU seconds of the imports (`python -X importtime` of gunbu.build) and of
    each stage of gunbu.build.build_show, so the fresh-process figure can be read; and the CPU of the
    formation sheet's second process alone (it runs beside the bake).
-3. With sound: one fresh `gunbu generate SONG --dancers 7` (FluidSynth on two threads and
+3. With sound: one fresh `gunbu generate SONG --dancers 7` (FluidSynth on one thread and
    LAME at quality 7, in a second process started before the stages load): wall seconds (target 8 s),
    CPU of every process (FluidSynth's too) and the MP3's size.
 

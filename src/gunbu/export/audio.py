@@ -4,7 +4,7 @@ From MIDI: FluidSynth with the best General MIDI SoundFont installed renders the
 samples into a pipe, and LAME (the ``lameenc`` wheel) encodes them to MP3 block by block while the
 synthesiser is still playing: constant 160 kbit/s (1.2 MB a minute, under the 6 MB per 4 minutes of
 issue 8) at LAME's quality 7, about eight times faster than libsndfile's MP3 encoder (issue 16).
-FluidSynth renders on :data:`SYNTH_CORES` threads.
+FluidSynth renders on :data:`SYNTH_CORES` thread.
 :class:`MidiRender` does this on a background thread, so ``gunbu generate`` starts it before the
 analysis and the render overlaps everything else. MP3 plays in Chromium, Firefox and Safari.
 
@@ -74,9 +74,15 @@ MP3_KBPS = 160
 # at 160 kbit/s on a General MIDI render is not heard: 1.7 s of CPU for RWC P004 (241 s) against 2.9 s
 # at 5 and 15 s for libsndfile's encoder (loaded machine, issue 16).
 MP3_QUALITY = 7
-# FluidSynth's rendering threads (synth.cpu-cores): two halve the synthesiser's wall time on the
-# 2-core machine of issue 16 (RWC P004: 30 s to 16 s wall under load) for a little more CPU.
-SYNTH_CORES = max(1, min(2, os.cpu_count() or 1))
+# FluidSynth's rendering threads (synth.cpu-cores): one. A second thread halves the synthesiser's
+# own wall time on an idle 2-core machine, but it waits for the first by spinning: twice the
+# synthesiser's CPU (RWC P004: 22 s against 10 s), taken from the stages and the formation sheet
+# running beside it. A whole `gunbu generate` with sound (RWC P004, 7 dancers, loaded machine):
+# 28.8 s wall / 23.2 s CPU on one thread, 39.0 s / 28.8 s on two (issue 16).
+SYNTH_CORES = 1
+# FluidSynth loads only the samples the song plays (synth.dynamic-sample-loading): the render
+# process holds 50 MB instead of all of FluidR3's 141 MB (174 MB), and the same sound (demo 'paper2':
+# 128 dB signal-to-difference, one 64-frame block longer before the tail is cut).
 RENDER_TIMEOUT_S = 600.0
 BLOCK_FRAMES = 16384
 # FluidSynth keeps rendering silence for seconds after the last note; cut the tail below this level
@@ -260,7 +266,7 @@ class MidiRender:
         """One FluidSynth run at ``gain`` streamed into the MP3 and, as raw floats, into ``spool``;
         returns the peak (1.0 = full scale)."""
         cmd = [synth, "-ni", "-q", "-g", f"{gain:.6f}", "-r", str(SAMPLE_RATE_HZ), "-O", "float"]
-        cmd += ["-o", f"synth.cpu-cores={SYNTH_CORES}"]
+        cmd += ["-o", f"synth.cpu-cores={SYNTH_CORES}", "-o", "synth.dynamic-sample-loading=1"]
         cmd += ["-T", "raw", "-F", "-", str(soundfont), str(self.midi)]
         proc = subprocess.Popen(cmd, stdin=subprocess.DEVNULL, stdout=subprocess.PIPE, stderr=subprocess.PIPE)
         self._proc = proc
