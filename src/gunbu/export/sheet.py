@@ -340,12 +340,8 @@ def write_formation_sheet(
         cols = min(PNG_COLUMNS, n)
         rows = int(np.ceil(n / cols))
         fig = Figure(figsize=(PNG_PANEL_IN[0] * cols, PNG_PANEL_IN[1] * rows))
-        axes = fig.subplots(rows, cols, squeeze=False)
-        for i, ax in enumerate(axes.flat):
-            if i < n:
-                draw_panel(ax, plan, i, small=True, lang=lang)
-            else:
-                ax.set_axis_off()
+        for i in range(n):  # no axes for the empty cells of the last row (an Axes is costly)
+            draw_panel(fig.add_subplot(rows, cols, i + 1), plan, i, small=True, lang=lang)
         fig.suptitle(f"{title} — {n} formations, {plan.n_dancers} dancers", fontsize=12)
         fig.subplots_adjust(
             left=0.01,
