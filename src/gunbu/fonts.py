@@ -53,13 +53,17 @@ def cjk_family() -> str | None:
     return found
 
 
+def quiet_font_warnings() -> None:
+    # "findfont: Failed to find font weight bold for IPAGothic, now using 400": a face the font
+    # does not have is drawn in the regular one, which is all the user needs to know.
+    logging.getLogger("matplotlib.font_manager").setLevel(logging.ERROR)
+
+
 def use_sheet_fonts() -> str | None:
     """Put the CJK family after the sheets' Latin font; returns it (None: there is none)."""
     import matplotlib  # only where a sheet is drawn
 
-    # "findfont: Failed to find font weight bold for IPAGothic, now using 400": a face the font
-    # does not have is drawn in the regular one, which is all the user needs to know.
-    logging.getLogger("matplotlib.font_manager").setLevel(logging.ERROR)
+    quiet_font_warnings()
     family = cjk_family()
     if family is not None:
         # Fallback goes through the families named in font.family (a generic name stands for one).
@@ -75,18 +79,19 @@ def _latin_glyphs() -> frozenset[int]:
     return frozenset(font_manager.get_font(font_manager.findfont(SHEET_FAMILY)).get_charmap())
 
 
-def fallback_only_where_needed(fig: Any) -> None:
-    """The texts of the matplotlib figure ``fig`` that the Latin font draws whole are given it alone:
-    matplotlib looks every text's font up through each family of the fallback chain, a fifth of the
-    formation sheet's time (issue 16). The others keep the chain; what is drawn is the same."""
+def fallback_where_needed(fig: Any) -> None:
+    """The fallback chain of :func:`use_sheet_fonts` given to the texts of the matplotlib figure
+    ``fig`` that the Latin font does not draw whole, for a figure whose texts were made with the
+    Latin font alone (``font.family`` = :data:`SHEET_FAMILY`): matplotlib looks every text's font up
+    through each family of the chain, and registering the CJK font takes 0.15 s, so the formation
+    sheet pays for them only where a text needs them (issue 16). What is drawn is the same."""
     from matplotlib.text import Text
 
     latin = _latin_glyphs()
     for t in fig.findobj(Text):
-        if t.get_fontfamily() != [SHEET_FAMILY] and all(
-            ord(ch) in latin or ch in "\n\t" for ch in t.get_text()
-        ):
-            t.set_fontfamily([SHEET_FAMILY])
+        if not all(ord(ch) in latin or ch in "\n\t" for ch in t.get_text()):
+            family = cjk_family()
+            t.set_fontfamily([SHEET_FAMILY, family, "sans-serif"] if family is not None else ["sans-serif"])
 
 
 def needs_cjk(text: str) -> bool:

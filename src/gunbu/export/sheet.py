@@ -16,6 +16,7 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
+from matplotlib import rc_context
 from matplotlib.axes import Axes
 from matplotlib.backends.backend_pdf import PdfPages
 from matplotlib.collections import LineCollection, PatchCollection
@@ -28,7 +29,7 @@ from gunbu.choreo.model import Plan, TransitionSpan
 from gunbu.errors import InputError
 from gunbu.export.palette import dancer_color, text_color_on
 from gunbu.export.sheet_text import section_name, text
-from gunbu.fonts import fallback_only_where_needed, use_sheet_fonts
+from gunbu.fonts import SHEET_FAMILY, fallback_where_needed, quiet_font_warnings
 from gunbu.move_labels import move_label
 from gunbu.music.model import MusicAnalysis
 from gunbu.stage.model import pattern_name
@@ -308,7 +309,7 @@ def _write_pages(pdf: PdfPages, plan: Plan, title: str, lang: str) -> None:
     stage = set(ax.get_children())
     for i in range(len(plan.formations)):
         _draw_formation(ax, plan, i, lang=lang)
-        fallback_only_where_needed(fig)
+        fallback_where_needed(fig)
         pdf.savefig(fig)
         for artist in ax.get_children():
             if artist not in stage:
@@ -324,8 +325,19 @@ def write_formation_sheet(
     if n == 0:
         raise InputError("the plan has no formations to draw")
     title = _plain(plan.music.title or Path(plan.music.source or "song").stem)
-    use_sheet_fonts()  # a Japanese title is drawn, not dropped (issue 17)
+    quiet_font_warnings()
     try:
+        _write_sheet(plan, pdf_path, png_path, title, lang)
+    except OSError as e:
+        raise InputError(f"cannot write the formation sheet ({e.strerror}: {e.filename})") from None
+    return pdf_path, png_path
+
+
+def _write_sheet(plan: Plan, pdf_path: Path, png_path: Path, title: str, lang: str) -> None:
+    # The texts are made with the Latin font alone and given the CJK fallback where they need it, so a
+    # Japanese title is drawn, not dropped (issue 17), and the others do not pay for the fallback.
+    n = len(plan.formations)
+    with rc_context({"font.family": [SHEET_FAMILY]}):
         # Fixed metadata (no creation date) keeps the PDF identical for the same plan.
         with PdfPages(
             pdf_path,
@@ -351,8 +363,5 @@ def write_formation_sheet(
             wspace=0.04,
             hspace=0.25,
         )
-        fallback_only_where_needed(fig)
+        fallback_where_needed(fig)
         fig.savefig(png_path, dpi=PNG_DPI, metadata={"Software": None})
-    except OSError as e:
-        raise InputError(f"cannot write the formation sheet ({e.strerror}: {e.filename})") from None
-    return pdf_path, png_path
