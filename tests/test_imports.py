@@ -32,6 +32,7 @@ def test_a_midi_show_without_sound_loads_no_plotting_audio_or_batch_library(tmp_
 def test_help_and_the_parser_load_no_stage(tmp_path: Path) -> None:
     loaded = _modules_after("from gunbu.cli import build_parser\nbuild_parser()", tmp_path)
     assert not {m for m in loaded if m.startswith(("numpy", "scipy", "gunbu.music", "gunbu.choreo", "ray"))}
+    assert not {"gunbu.batch", "gunbu.about"} & loaded  # batch's and --version's, when they run
 
 
 def test_reading_a_plan_loads_no_scipy_and_no_version_lookup(tmp_path: Path) -> None:

@@ -17,7 +17,6 @@ import sys
 import warnings
 from collections.abc import Callable, Sequence
 
-from gunbu.about import version_text
 from gunbu.cli_batch import add_batch_command, batch_command
 from gunbu.cli_library import (
     add_library_commands,
@@ -73,6 +72,8 @@ class _Version(argparse.Action):
         )
 
     def __call__(self, parser: argparse.ArgumentParser, *args: object) -> None:
+        from gunbu.about import version_text  # importlib.resources: not for the other commands
+
         sys.stdout.write(version_text() + "\n")
         parser.exit()
 

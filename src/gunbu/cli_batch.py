@@ -7,7 +7,7 @@ import sys
 from pathlib import Path
 from typing import Any
 
-from gunbu import batch, cli_args
+from gunbu import cli_args
 from gunbu.cli_show import add_show_shape_options, shape_options
 from gunbu.errors import InputError
 from gunbu.options import ShowOptions, check_options
@@ -41,6 +41,8 @@ def add_batch_command(sub: Any, common: list[argparse.ArgumentParser]) -> None:
 
 def batch_command(args: argparse.Namespace, progress: Progress) -> None:
     """``gunbu batch``: check the arguments, run, print the summary; Ctrl-C stops with the manifest kept."""
+    from gunbu import batch  # not loaded by the other commands (issue 16: start-up)
+
     paths = list(args.songs) + (batch.read_song_list(args.list) if args.list else [])
     if args.workers is not None and args.workers < 1:
         raise InputError(f"--workers must be at least 1, got {args.workers}")
