@@ -137,9 +137,12 @@ def test_only_a_midi_song_with_sound_starts_a_render(tmp_path: Path) -> None:
     assert audio.start_render(tmp_path / "song.wav", tmp_path, ShowOptions()) is None
 
 
-def test_the_show_s_render_runs_in_a_second_process_and_a_cancel_stops_it(tmp_path: Path) -> None:
+def test_the_show_s_render_runs_in_a_second_process_and_a_cancel_stops_it(
+    tmp_path: Path, monkeypatch
+) -> None:
     """start_render's render (LAME holds the interpreter lock: not on a thread of the show's process)."""
     _needs_synth()
+    monkeypatch.setenv("GUNBU_NO_CACHE", "1")  # rendered, not copied from an earlier run's render
     import soundfile as sf
 
     song = _short_midi(tmp_path / "s.mid", seconds=6.0)
@@ -155,3 +158,39 @@ def test_the_show_s_render_runs_in_a_second_process_and_a_cancel_stops_it(tmp_pa
     long.cancel()
     assert not long._thread.is_alive() and long.result() is None
     assert long._proc is None or long._proc.poll() is not None
+
+
+def test_a_song_rendered_before_is_copied_from_the_cache_and_a_changed_one_is_rendered(
+    tmp_path: Path, monkeypatch
+) -> None:
+    _needs_synth()
+    from gunbu.export import audio_cache
+
+    monkeypatch.setenv("XDG_CACHE_HOME", str(tmp_path / "cache"))
+    monkeypatch.delenv("GUNBU_NO_CACHE", raising=False)
+    song = _short_midi(tmp_path / "s.mid", seconds=4.0)
+    for name in ("a", "b", "c"):
+        (tmp_path / name).mkdir()
+    first = audio.start_render(song, tmp_path / "a", ShowOptions())
+    assert first is not None and first.result() is not None and not first.from_cache
+    assert len(list((tmp_path / "cache" / "gunbu").glob("sound-*.mp3"))) == 1
+
+    def no_render(self: audio.MidiRender) -> None:
+        raise AssertionError("rendered again")
+
+    with monkeypatch.context() as m:
+        m.setattr(audio.MidiRender, "_render_song", no_render)
+        again = audio.start_render(song, tmp_path / "b", ShowOptions())
+        assert again is not None and again.result() == tmp_path / "b" / "audio.mp3" and again.from_cache
+    assert (tmp_path / "b" / "audio.mp3").read_bytes() == (tmp_path / "a" / "audio.mp3").read_bytes()
+
+    changed = _short_midi(tmp_path / "s.mid", seconds=5.0)  # same name, other notes: another key
+    third = audio.start_render(changed, tmp_path / "c", ShowOptions())
+    assert third is not None and third.result() is not None and not third.from_cache
+
+    monkeypatch.setattr(audio_cache, "KEEP", 1)  # only the most recently used render stays
+    audio_cache.store(tmp_path / "c" / "audio.mp3", audio_cache.cache_dir() / "sound-x.mp3")
+    assert [p.name for p in audio_cache.cache_dir().glob("sound-*.mp3")] == ["sound-x.mp3"]
+
+    monkeypatch.setenv("GUNBU_NO_CACHE", "1")
+    assert audio_cache.sound_path(song, "fluidsynth", song, "") is None

@@ -37,6 +37,7 @@ from typing import Any, BinaryIO
 import numpy as np
 
 from gunbu.errors import InputError
+from gunbu.export import audio_cache
 from gunbu.formats import is_audio, plays_in_browsers
 from gunbu.options import ShowOptions
 from gunbu.progress import Progress
@@ -177,10 +178,16 @@ class MidiRender:
     """
 
     def __init__(
-        self, midi: Path, out: Path, timeout_s: float = RENDER_TIMEOUT_S, own_process: bool = False
+        self,
+        midi: Path,
+        out: Path,
+        timeout_s: float = RENDER_TIMEOUT_S,
+        own_process: bool = False,
+        cached: bool = False,
     ) -> None:
         self.midi, self.out, self.timeout_s = Path(midi), Path(out), timeout_s
-        self.own_process = own_process
+        self.own_process, self.cached = own_process, cached
+        self.from_cache = False
         self.notes: list[str] = []
         self.path: Path | None = None
         self._stop = threading.Event()
@@ -210,6 +217,26 @@ class MidiRender:
         self.out.unlink(missing_ok=True)
 
     def _run(self) -> None:
+        kept = self._kept() if self.cached else None
+        if kept is not None and kept.is_file() and audio_cache.fetch(kept, self.out):
+            self.path, self.from_cache = self.out, True
+            return
+        self._render_song()
+        if kept is not None and self.path is not None and not self._stop.is_set():
+            audio_cache.store(self.path, kept)
+
+    def _kept(self) -> Path | None:
+        """Where this song's render is kept (:mod:`gunbu.export.audio_cache`), None without the tools."""
+        synth, soundfont = find_synthesizer(), find_soundfont()
+        if synth is None or soundfont is None:
+            return None  # the render gives the note why the show is silent
+        settings = (
+            f"{SAMPLE_RATE_HZ} {CHANNELS} {STREAM_GAIN} {PEAK_DBFS} {ACCEPT_DBFS} {MP3_KBPS} "
+            f"{MP3_QUALITY} {SYNTH_CORES} {BLOCK_FRAMES} {SILENCE_DBFS} {TAIL_S}"
+        )
+        return audio_cache.sound_path(self.midi, synth, soundfont, settings)
+
+    def _render_song(self) -> None:
         if self.own_process:
             try:
                 return self._run_child()
@@ -327,10 +354,12 @@ def _float_blocks(stream: Any, channels: int) -> Iterator[np.ndarray]:
 
 def start_render(song: Path, folder: Path, opts: ShowOptions) -> MidiRender | None:
     """The MIDI song's render into ``folder/audio.mp3`` started in a second process (issue 16: it
-    overlaps the analysis and the plan), or None when the show's sound is not rendered from MIDI."""
+    overlaps the analysis and the plan), or copied from the user's cache folder when this song was
+    rendered before with the same tools (:mod:`gunbu.export.audio_cache`); None when the show's
+    sound is not rendered from MIDI."""
     if opts.no_audio or opts.audio is not None or is_audio(song) or not opts.render_audio:
         return None
-    return MidiRender(song, folder / "audio.mp3", own_process=True)
+    return MidiRender(song, folder / "audio.mp3", own_process=True, cached=True)
 
 
 def child_main(argv: list[str]) -> int:
