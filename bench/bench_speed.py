@@ -11,7 +11,8 @@
    formation sheet's second process alone (it runs beside the bake).
 3. With sound: one fresh `gunbu generate SONG --dancers 7` (FluidSynth on one thread and
    LAME at quality 7, in a second process started before the stages load): wall seconds (target 8 s),
-   CPU of every process (FluidSynth's too) and the MP3's size.
+   CPU of every process (FluidSynth's too) and the MP3's size; the song's kept render is removed
+   first, and a second run shows a show of a song rendered before (its sound copied from the cache).
 
 The song is RWC-MDB-P-2001 No. 4 (241 s) from ../shared/data when present, else the built-in demo.
 The machine may be shared: CPU seconds are the steadier figure; the load average is printed.
@@ -126,11 +127,17 @@ def main() -> None:
         imports = import_cpu_s()
         steps = step_times(song, Path(tmp) / "steps")
         sheet_cpu = sheet_process_cpu_s(song, Path(tmp) / "sheet")
-        sound = None
+        sound = again = None
         if not args.no_sound:
+            from gunbu.export.audio import kept_render
+
+            kept = kept_render(song)
+            if kept is not None:  # the first show of the song renders it; the next copies it
+                kept.unlink(missing_ok=True)
             sound = fresh_run(cmd + ["--out", str(Path(tmp) / "sound")])
             mp3 = Path(tmp) / "sound" / "audio.mp3"
             sound_mb = mp3.stat().st_size / 1e6 if mp3.exists() else 0.0
+            again = fresh_run(cmd + ["--out", str(Path(tmp) / "sound")])
     load = os.getloadavg()[0]
     lines = [
         "## Speed",
@@ -149,6 +156,11 @@ def main() -> None:
         lines.append(
             f"| `generate` with sound, wall (CPU {sound[1]:.1f} s) | {sound[0]:.2f} s, "
             f"audio.mp3 {sound_mb:.2f} MB | ≤ {TARGET_SOUND_S} s |"
+        )
+    if again is not None:
+        lines.append(
+            f"| the same again, the sound copied from the cache folder, wall (CPU {again[1]:.1f} s) "
+            f"| {again[0]:.2f} s | ≤ {TARGET_SOUND_S} s |"
         )
     lines += ["", "CPU seconds per step, in one process:", "", "| step | CPU s |", "|---|---|"]
     lines.append(f"| imports (`import gunbu.build`, fresh process) | {imports:.2f} |")

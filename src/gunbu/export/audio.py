@@ -217,24 +217,13 @@ class MidiRender:
         self.out.unlink(missing_ok=True)
 
     def _run(self) -> None:
-        kept = self._kept() if self.cached else None
+        kept = kept_render(self.midi) if self.cached else None
         if kept is not None and kept.is_file() and audio_cache.fetch(kept, self.out):
             self.path, self.from_cache = self.out, True
             return
         self._render_song()
         if kept is not None and self.path is not None and not self._stop.is_set():
             audio_cache.store(self.path, kept)
-
-    def _kept(self) -> Path | None:
-        """Where this song's render is kept (:mod:`gunbu.export.audio_cache`), None without the tools."""
-        synth, soundfont = find_synthesizer(), find_soundfont()
-        if synth is None or soundfont is None:
-            return None  # the render gives the note why the show is silent
-        settings = (
-            f"{SAMPLE_RATE_HZ} {CHANNELS} {STREAM_GAIN} {PEAK_DBFS} {ACCEPT_DBFS} {MP3_KBPS} "
-            f"{MP3_QUALITY} {SYNTH_CORES} {BLOCK_FRAMES} {SILENCE_DBFS} {TAIL_S}"
-        )
-        return audio_cache.sound_path(self.midi, synth, soundfont, settings)
 
     def _render_song(self) -> None:
         if self.own_process:
@@ -335,6 +324,19 @@ class MidiRender:
                 cutter.add(block)
         finally:
             cutter.finish()
+
+
+def kept_render(midi: Path) -> Path | None:
+    """Where the render of ``midi`` is kept (:mod:`gunbu.export.audio_cache`); None without the tools
+    (the render then says why the show is silent) or with the cache off."""
+    synth, soundfont = find_synthesizer(), find_soundfont()
+    if synth is None or soundfont is None:
+        return None
+    settings = (
+        f"{SAMPLE_RATE_HZ} {CHANNELS} {STREAM_GAIN} {PEAK_DBFS} {ACCEPT_DBFS} {MP3_KBPS} "
+        f"{MP3_QUALITY} {SYNTH_CORES} {BLOCK_FRAMES} {SILENCE_DBFS} {TAIL_S}"
+    )
+    return audio_cache.sound_path(Path(midi), synth, soundfont, settings)
 
 
 def _float_blocks(stream: Any, channels: int) -> Iterator[np.ndarray]:
