@@ -199,6 +199,10 @@ class MidiRender:
         self._thread.join()
         for text in self.notes:
             _note(progress, text)
+        if self.from_cache and progress is not None:
+            progress.detail(
+                f"the sound of {self.midi.name} as rendered before (GUNBU_NO_CACHE=1 renders it again)"
+            )
         return self.path
 
     def cancel(self) -> None:
