@@ -145,11 +145,6 @@ def _build(
     progress.step(f"lighting: {sum(len(t.cues) for t in lights)} cues on {len(lights)} spots")
 
     files: dict[str, str] = {}
-    audio_path = audio.result(progress) if audio is not None else _audio(song, folder, opts)
-    if audio_path is not None:
-        files["audio"] = audio_path.name
-    progress.step("audio: " + (audio_path.name if audio_path else "none (the viewer plays silently)"))
-
     _write_scene(plan, baked, lights, folder, files, opts.exports)
     extra = {"mmd": ", dancers/*.vmd and camera.vmd", "vrma": ", dancers/*.vrma"}
     progress.step("wrote scene.glb, dancers/*.bvh" + "".join(extra.get(k, "") for k in opts.exports))
@@ -163,6 +158,13 @@ def _build(
         files["lights_qlc"] = export_qxw(lights, folder, plan.music.duration_s).name
     counted = ", the count sheets" if counts is not None else ""
     progress.step(f"wrote formations.pdf{counted}, the lighting cue list and the QLC+ workspace")
+
+    # The sound is waited for only now: the scene, the dancers' files and the sheets were written
+    # while FluidSynth still played (with sound it is the longest of the processes, issue 16).
+    audio_path = audio.result(progress) if audio is not None else _audio(song, folder, opts)
+    if audio_path is not None:
+        files["audio"] = audio_path.name
+    progress.step("audio: " + (audio_path.name if audio_path else "none (the viewer plays silently)"))
 
     doc = build_document(
         plan, baked, lights, files, audio_offset_s=opts.audio_offset_s, options=show_options_entry(opts, plan)
