@@ -336,9 +336,15 @@ def kept_render(midi: Path) -> Path | None:
     synth, soundfont = find_synthesizer(), find_soundfont()
     if synth is None or soundfont is None:
         return None
+    try:  # the runtime library's version (a library upgraded under the same binary plays anew)
+        version = subprocess.run(
+            [synth, "--version"], stdin=subprocess.DEVNULL, capture_output=True, timeout=10, check=True
+        ).stdout.decode("utf-8", "replace")
+    except (OSError, subprocess.SubprocessError):
+        return None
     settings = (
         f"{SAMPLE_RATE_HZ} {CHANNELS} {STREAM_GAIN} {PEAK_DBFS} {ACCEPT_DBFS} {MP3_KBPS} "
-        f"{MP3_QUALITY} {SYNTH_CORES} {BLOCK_FRAMES} {SILENCE_DBFS} {TAIL_S}"
+        f"{MP3_QUALITY} {SYNTH_CORES} {BLOCK_FRAMES} {SILENCE_DBFS} {TAIL_S}\0{version}"
     )
     return audio_cache.sound_path(Path(midi), synth, soundfont, settings)
 

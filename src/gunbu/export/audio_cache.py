@@ -4,8 +4,8 @@ A studio makes many shows of one song (other dancers, seeds, styles, edits): the
 every time, and rendering it is most of a `gunbu generate` with sound (FluidSynth, about 10 s of CPU
 for 4 minutes). The MP3 a render writes is kept as ``$XDG_CACHE_HOME/gunbu/sound-<key>.mp3`` under
 a SHA-256 of everything that shapes its bytes: the MIDI file's bytes, the synthesiser's and the
-SoundFont's files (path, size, modification time), the encoder's module file, the render settings
-and the source of :mod:`gunbu.export.audio`. FluidSynth and LAME are deterministic, so a kept file
+SoundFont's files (path, size, modification time), FluidSynth's runtime version, the encoder's
+module file, the render settings and the source of :mod:`gunbu.export.audio`. FluidSynth and LAME are deterministic, so a kept file
 is the file a render gives. The :data:`KEEP` most recently used files are kept (about 5 MB for a
 4-minute song). ``GUNBU_NO_CACHE=1`` turns it off, as for the moves' cache.
 """
