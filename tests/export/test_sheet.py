@@ -7,6 +7,7 @@ from pathlib import Path
 
 import matplotlib.image as mpimg
 import numpy as np
+import pytest
 from export_helpers import small_plan
 
 from gunbu.export import write_formation_sheet
@@ -68,3 +69,25 @@ def test_arrows_come_from_the_transition_leaving_each_formation() -> None:
     assert next_transition(plan, 0) is plan.transitions[0]
     assert next_transition(plan, 1) is plan.transitions[1]
     assert next_transition(plan, 2) is None
+
+
+def test_each_pdf_page_shows_its_own_formation_only(tmp_path: Path) -> None:
+    """The pages share one figure and its stage (issue 16): nothing of a page may stay on the next."""
+    import shutil
+    import subprocess
+
+    if shutil.which("pdftotext") is None:
+        pytest.skip("needs pdftotext (poppler-utils) to read the PDF's pages")
+    plan = small_plan(4)
+    pdf, _png = write_formation_sheet(plan, tmp_path / "f.pdf", tmp_path / "f.png")
+    n = len(plan.formations)
+    for page in range(1, n + 1):
+        text = subprocess.run(
+            ["pdftotext", "-f", str(page), "-l", str(page), str(pdf), "-"],
+            capture_output=True,
+            text=True,
+            check=True,
+        ).stdout
+        assert re.findall(r"Formation (\d+)/", text) == [str(page)]
+        assert text.count("next:") == (1 if next_transition(plan, page - 1) is not None else 0)
+        assert text.count("AUDIENCE") == 1  # the stage once, not once per page drawn before
