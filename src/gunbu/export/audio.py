@@ -4,7 +4,7 @@ From MIDI: FluidSynth with the best General MIDI SoundFont installed renders the
 samples into a pipe, and LAME (the ``lameenc`` wheel) encodes them to MP3 block by block while the
 synthesiser is still playing: constant 160 kbit/s (1.2 MB a minute, under the 6 MB per 4 minutes of
 issue 8) at LAME's quality 7, about eight times faster than libsndfile's MP3 encoder (issue 16).
-FluidSynth renders on :data:`SYNTH_CORES` threads.
+FluidSynth renders on :data:`SYNTH_CORES` thread.
 :class:`MidiRender` does this on a background thread, so ``gunbu generate`` starts it before the
 analysis and the render overlaps everything else. MP3 plays in Chromium, Firefox and Safari.
 
@@ -37,6 +37,7 @@ from typing import Any, BinaryIO
 import numpy as np
 
 from gunbu.errors import InputError
+from gunbu.export import audio_cache
 from gunbu.formats import is_audio, plays_in_browsers
 from gunbu.options import ShowOptions
 from gunbu.progress import Progress
@@ -74,9 +75,15 @@ MP3_KBPS = 160
 # at 160 kbit/s on a General MIDI render is not heard: 1.7 s of CPU for RWC P004 (241 s) against 2.9 s
 # at 5 and 15 s for libsndfile's encoder (loaded machine, issue 16).
 MP3_QUALITY = 7
-# FluidSynth's rendering threads (synth.cpu-cores): two halve the synthesiser's wall time on the
-# 2-core machine of issue 16 (RWC P004: 30 s to 16 s wall under load) for a little more CPU.
-SYNTH_CORES = max(1, min(2, os.cpu_count() or 1))
+# FluidSynth's rendering threads (synth.cpu-cores): one. A second thread halves the synthesiser's
+# own wall time on an idle 2-core machine, but it waits for the first by spinning: twice the
+# synthesiser's CPU (RWC P004: 22 s against 10 s), taken from the stages and the formation sheet
+# running beside it. A whole `gunbu generate` with sound (RWC P004, 7 dancers, loaded machine):
+# 28.8 s wall / 23.2 s CPU on one thread, 39.0 s / 28.8 s on two (issue 16).
+SYNTH_CORES = 1
+# FluidSynth loads only the samples the song plays (synth.dynamic-sample-loading): the render
+# process holds 50 MB instead of all of FluidR3's 141 MB (174 MB), and the same sound (demo 'paper2':
+# 128 dB signal-to-difference, one 64-frame block longer before the tail is cut).
 RENDER_TIMEOUT_S = 600.0
 BLOCK_FRAMES = 16384
 # FluidSynth keeps rendering silence for seconds after the last note; cut the tail below this level
@@ -171,10 +178,16 @@ class MidiRender:
     """
 
     def __init__(
-        self, midi: Path, out: Path, timeout_s: float = RENDER_TIMEOUT_S, own_process: bool = False
+        self,
+        midi: Path,
+        out: Path,
+        timeout_s: float = RENDER_TIMEOUT_S,
+        own_process: bool = False,
+        cached: bool = False,
     ) -> None:
         self.midi, self.out, self.timeout_s = Path(midi), Path(out), timeout_s
-        self.own_process = own_process
+        self.own_process, self.cached = own_process, cached
+        self.from_cache = False
         self.notes: list[str] = []
         self.path: Path | None = None
         self._stop = threading.Event()
@@ -186,6 +199,10 @@ class MidiRender:
         self._thread.join()
         for text in self.notes:
             _note(progress, text)
+        if self.from_cache and progress is not None:
+            progress.detail(
+                f"the sound of {self.midi.name} as rendered before (GUNBU_NO_CACHE=1 renders it again)"
+            )
         return self.path
 
     def cancel(self) -> None:
@@ -204,6 +221,15 @@ class MidiRender:
         self.out.unlink(missing_ok=True)
 
     def _run(self) -> None:
+        kept = kept_render(self.midi) if self.cached else None
+        if kept is not None and kept.is_file() and audio_cache.fetch(kept, self.out):
+            self.path, self.from_cache = self.out, True
+            return
+        self._render_song()
+        if kept is not None and self.path is not None and not self._stop.is_set():
+            audio_cache.store(self.path, kept)
+
+    def _render_song(self) -> None:
         if self.own_process:
             try:
                 return self._run_child()
@@ -260,7 +286,7 @@ class MidiRender:
         """One FluidSynth run at ``gain`` streamed into the MP3 and, as raw floats, into ``spool``;
         returns the peak (1.0 = full scale)."""
         cmd = [synth, "-ni", "-q", "-g", f"{gain:.6f}", "-r", str(SAMPLE_RATE_HZ), "-O", "float"]
-        cmd += ["-o", f"synth.cpu-cores={SYNTH_CORES}"]
+        cmd += ["-o", f"synth.cpu-cores={SYNTH_CORES}", "-o", "synth.dynamic-sample-loading=1"]
         cmd += ["-T", "raw", "-F", "-", str(soundfont), str(self.midi)]
         proc = subprocess.Popen(cmd, stdin=subprocess.DEVNULL, stdout=subprocess.PIPE, stderr=subprocess.PIPE)
         self._proc = proc
@@ -304,6 +330,25 @@ class MidiRender:
             cutter.finish()
 
 
+def kept_render(midi: Path) -> Path | None:
+    """Where the render of ``midi`` is kept (:mod:`gunbu.export.audio_cache`); None without the tools
+    (the render then says why the show is silent) or with the cache off."""
+    synth, soundfont = find_synthesizer(), find_soundfont()
+    if synth is None or soundfont is None:
+        return None
+    try:  # the runtime library's version (a library upgraded under the same binary plays anew)
+        version = subprocess.run(
+            [synth, "--version"], stdin=subprocess.DEVNULL, capture_output=True, timeout=10, check=True
+        ).stdout.decode("utf-8", "replace")
+    except (OSError, subprocess.SubprocessError):
+        return None
+    settings = (
+        f"{SAMPLE_RATE_HZ} {CHANNELS} {STREAM_GAIN} {PEAK_DBFS} {ACCEPT_DBFS} {MP3_KBPS} "
+        f"{MP3_QUALITY} {SYNTH_CORES} {BLOCK_FRAMES} {SILENCE_DBFS} {TAIL_S}\0{version}"
+    )
+    return audio_cache.sound_path(Path(midi), synth, soundfont, settings)
+
+
 def _float_blocks(stream: Any, channels: int) -> Iterator[np.ndarray]:
     """(frames, channels) float32 blocks read from a raw native-endian float stream."""
     size = BLOCK_FRAMES * channels * 4
@@ -321,10 +366,12 @@ def _float_blocks(stream: Any, channels: int) -> Iterator[np.ndarray]:
 
 def start_render(song: Path, folder: Path, opts: ShowOptions) -> MidiRender | None:
     """The MIDI song's render into ``folder/audio.mp3`` started in a second process (issue 16: it
-    overlaps the analysis and the plan), or None when the show's sound is not rendered from MIDI."""
+    overlaps the analysis and the plan), or copied from the user's cache folder when this song was
+    rendered before with the same tools (:mod:`gunbu.export.audio_cache`); None when the show's
+    sound is not rendered from MIDI."""
     if opts.no_audio or opts.audio is not None or is_audio(song) or not opts.render_audio:
         return None
-    return MidiRender(song, folder / "audio.mp3", own_process=True)
+    return MidiRender(song, folder / "audio.mp3", own_process=True, cached=True)
 
 
 def child_main(argv: list[str]) -> int:
