@@ -8,10 +8,12 @@ from hypothesis import strategies as st
 
 from gunbu.choreo import plan
 from gunbu.choreo.checks import short_formations, unmet_accents
+from gunbu.choreo.rules import default_rules
 from gunbu.music.model import Repetition
 from gunbu.stage import Stage
 
 LIBRARY = build_test_library()
+FEATURED = set(default_rules().formation.audience.featured_labels)
 STAGE = Stage()
 LABELS = ("intro", "A", "B", "chorus", "bridge", "outro")
 
@@ -65,6 +67,10 @@ def test_any_song_gives_a_complete_plan_with_two_eight_formations(music, n, seed
             and sl.start_count == t.end_count
             for k in range(p.n_dancers)
         )
-        assert t.end_count in starts or early
+        # Or later inside a featured section (the chorus) that could not change on its first count
+        # or featured nobody there (gunbu.choreo.formations: late_change, step_out_within); the new
+        # formation still stands its two eights (short_formations above).
+        late = any(s.label in FEATURED and s.start_count < t.end_count < s.end_count for s in music.sections)
+        assert t.end_count in starts or early or late, (t.start_count, t.end_count, t.reason)
         assert t.transition.longest_distance_m <= t.n_counts * 0.8 * 1.05 + 1e-9
         assert int(t.transition.crossings) == 0

@@ -178,12 +178,13 @@ class _Chooser:
         """While the song has featured nobody, a featured section whose change featured nobody (held, or
         no room on arrival) has its front-centre dancer step out later in it (on an eight when the
         accents let the travel end there, else on the first count they do), once the formation has
-        stood its time, leaving them at least an eight out in front."""
+        stood its time, and only where the step-out formation stands its own two eights in the section
+        (METHOD §3.2(3); an eight out in front made a formation shorter than the rule)."""
         if d.texture.label not in self.rules.formation.audience.featured_labels or self.featured_at:
             return
         eights = {int(x.start_count) for x in self.music.eights}
         first = max(self.held_since + self.min_hold + self.min_travel, d.start_count + 1)
-        for e in sorted(range(first, d.end_count - 7), key=lambda c: (c not in eights, c)):
+        for e in sorted(range(first, d.end_count - self.min_hold + 1), key=lambda c: (c not in eights, c)):
             room = min(e - self.held_since - self.min_hold, self.max_travel)
             t_free, _ = free_travel_counts(e, room, self.key_spans)
             reach_m = t_free * self.step_m * (1.0 + self.rules.travel.step_tolerance)
