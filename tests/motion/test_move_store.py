@@ -69,6 +69,16 @@ def test_moves_decode_on_their_mark_facing_the_audience(tmp_path: Path) -> None:
     assert lib.select(counts=4) == ["a_4"]
 
 
+def test_a_mirrors_tags_travel_and_turn_the_other_way(tmp_path: Path) -> None:
+    root, rot, contacts = take()
+    moves = [StoredMove("a_8", "t", 0, 33, 8, 120.0, tags(travel_dir_deg=60.0, facing_change_deg=-90.0))]
+    write_store(tmp_path / "s", [("t", root, rot, contacts, 120.0, {})], moves, 30.0, {"x": 1})
+    lib = Library(store=read_store(tmp_path / "s", mirrors=True))
+    for read in (lib.tags_of("a_8_mirror"), lib.get("a_8_mirror").tags):
+        assert (read.travel_dir_deg, read.facing_change_deg) == (-60.0, 90.0)
+    assert lib.tags_of("a_8").travel_dir_deg == 60.0
+
+
 def test_a_damaged_store_is_one_error_naming_the_file(tmp_path: Path) -> None:
     d = store_dir(tmp_path)
     (d / "moves.json").write_text("{not json")

@@ -29,7 +29,11 @@ def test_a_mirrored_copy_travels_and_turns_the_other_way() -> None:
     tags = captured(
         travels=True, travel_kind="slide", travel_family="slide", travel_m=0.8, travel_dir_deg=90.0
     )
-    assert move_title("x_mirror", tags, 4) == "hiphop full-body four · slides 0.8 m right (mirrored)"
+    assert move_title("x", tags, 4) == "hiphop full-body four · slides 0.8 m left"
+    # A mirror's tags are reflected where they are made (MoveTags.mirrored); the title reads them.
+    assert (
+        move_title("x_mirror", tags.mirrored(), 4) == "hiphop full-body four · slides 0.8 m right (mirrored)"
+    )
     turn = captured(category="turn", facing_change_deg=180.0, level="low")
     assert move_title("y", turn, 2) == "hiphop turn two · low level · turns 180° left"
 

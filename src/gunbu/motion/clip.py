@@ -74,6 +74,14 @@ class MoveTags:
     def to_dict(self) -> dict[str, Any]:
         return asdict(self)
 
+    def mirrored(self) -> MoveTags:
+        """The tags of the move danced with the other side: directions reflected across the
+        dancer's midline (travel toward +x becomes toward -x, a left turn a right one)."""
+        # + 0.0 keeps a reflected 0 from being written as -0.0.
+        return replace(
+            self, travel_dir_deg=-self.travel_dir_deg + 0.0, facing_change_deg=-self.facing_change_deg + 0.0
+        )
+
     @classmethod
     def from_dict(cls, d: dict[str, Any]) -> MoveTags:
         known = {f for f in cls.__dataclass_fields__}
@@ -149,7 +157,9 @@ class Clip:
         rot[..., 2] *= -1.0
         rp = self.root_pos.copy()
         rp[:, 0] *= -1.0
-        return replace(self, name=name or f"{self.name}_mirror", root_pos=rp, rotations=rot)
+        return replace(
+            self, name=name or f"{self.name}_mirror", root_pos=rp, rotations=rot, tags=self.tags.mirrored()
+        )
 
     # -- the user-library format (one .npz per move) ----------------------------------------
     def save_npz(self, path: str | Path) -> Path:

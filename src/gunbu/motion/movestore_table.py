@@ -10,7 +10,7 @@ numpy passes.
 from __future__ import annotations
 
 import json
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import Any
 
@@ -123,8 +123,10 @@ class MoveStore:
         return [self._row(i) for i in range(len(self.columns["name"]))]
 
     def entry(self, name: str) -> StoredMove:
-        """The table row of a move (a mirror shares its original's row)."""
-        return self._row(self._index[name][0])
+        """The table row of a move (a mirror shares its original's row and name, its tags reflected)."""
+        i, mirror = self._index[name]
+        row = self._row(i)
+        return replace(row, tags=row.tags.mirrored()) if mirror else row
 
     def info(self, name: str) -> dict[str, Any]:
         """The build's measures of a move (``info.json``, read on first use)."""

@@ -9,8 +9,6 @@ and user moves keep their own names (underscores read as spaces).
 
 from __future__ import annotations
 
-from dataclasses import replace
-
 from gunbu.motion.clip import MoveTags
 
 MIRROR_SUFFIX = "_mirror"
@@ -55,8 +53,6 @@ def move_title(
     if not is_captured(name, tags):
         return name.replace("_", " ")
     mirrored = name.endswith(MIRROR_SUFFIX)
-    if mirrored:  # a mirrored copy keeps its source's tags (Clip.mirrored): reflect the directions
-        tags = replace(tags, travel_dir_deg=-tags.travel_dir_deg, facing_change_deg=-tags.facing_change_deg)
     kind = CATEGORY_WORDS.get(tags.category, FOCUS_WORDS.get(tags.focus, tags.focus))
     length = LENGTH_WORDS.get(int(counts), f"{counts}-count")
     head = f"{tags.genre} {kind} {length}" if kind != "hit" else f"{tags.genre} {FOCUS_WORDS[tags.focus]} hit"
