@@ -10,7 +10,7 @@ from scipy.spatial.transform import Rotation
 from gunbu.motion import aistpp
 from gunbu.motion.aist_cuts import basic_cycle_counts, count_frame, cut_advanced, cut_basic
 from gunbu.motion.aist_duplicates import merge_duplicates
-from gunbu.motion.aist_prepare import prepare_motion
+from gunbu.motion.aist_prepare import JITTER_M, jitter_m, prepare_motion
 from gunbu.motion.aist_tags import move_name
 from gunbu.motion.skeleton import SKELETON
 
@@ -43,7 +43,8 @@ def test_clean_eights_are_kept_whole_with_their_halves_and_a_glitch_splits_only_
     f = int(round((24 + 2.5) * 15))
     rot[f, SKELETON.index("leftUpperArm")] = Rotation.from_rotvec([0, 0, 3.0]).as_quat()
     prep = prepare_motion(name(), root, rot, FPS)
-    assert prep.tempo_bpm == 120.0 and prep.bad["speed_spike"].any()
+    # The repair cannot make a teleport a pose: the frame stays bad.
+    assert prep.tempo_bpm == 120.0 and prep.bad["repair_moved"].any()
     cuts = cut_advanced(prep)
     phrases = sorted(c.eight for c in cuts if c.kind == "phrase" and c.count_in_eight == 1)
     assert phrases == [1, 2, 3, 5, 6, 7, 8]
@@ -106,3 +107,34 @@ def test_a_choreography_recorded_a_frame_short_keeps_its_last_eight() -> None:
     assert sorted(c.eight for c in cuts if c.kind == "phrase" and c.count_in_eight == 1) == list(range(1, 9))
     last = count_frame(prep, 64)
     assert last == prep.n_frames - 1
+
+
+def test_a_shaking_torso_is_repaired_in_place_and_the_rest_left_as_captured() -> None:
+    root, rot = dance(16, 120.0, 2.0)
+    rng = np.random.default_rng(0)
+    shake = slice(90, 150)  # two seconds of a torso shaking by 2 degrees frame to frame
+    noise = Rotation.from_rotvec(rng.normal(0.0, 0.035, (60, 3)))
+    rot[shake, 0] = (noise * Rotation.from_quat(rot[shake, 0])).as_quat()
+    assert (jitter_m(SKELETON.fk(root, rot), FPS)[shake] > JITTER_M).mean() > 0.5
+    prep = prepare_motion(name(), root, rot, FPS)
+    # Repaired, not dropped: the shaking stretch passes every test and no move loses it.
+    assert prep.repaired[shake].all() and not prep.bad_any().any()
+    assert jitter_m(prep.positions, FPS).max() <= JITTER_M
+    # Outside the stretch and its ramps the motion is the captured one (the legs are the feet
+    # cleaning's: compared above them).
+    far = np.r_[0:70, 170:len(root)]
+    assert not prep.repaired[far].any()
+    upper = [SKELETON.index(j) for j in ("spine", "chest", "head", "leftUpperArm", "rightLowerArm")]
+    same = np.abs(np.einsum("tji,tji->tj", prep.rotations[far][:, upper], rot[far][:, upper]))
+    assert np.allclose(same, 1.0, atol=1e-9)
+
+
+def test_a_wrong_pose_the_filter_would_reshape_stays_bad() -> None:
+    root, rot = dance(16, 120.0, 2.0)
+    # The fit folds the whole body over for a fifth of a second: low-passing it is not a repair.
+    fold = Rotation.from_rotvec([2.5, 0.0, 0.0])
+    for f in range(100, 106):
+        for j in ("spine", "leftUpperLeg", "rightUpperLeg"):
+            rot[f, SKELETON.index(j)] = (fold * Rotation.from_quat(rot[f, SKELETON.index(j)])).as_quat()
+    prep = prepare_motion(name(), root, rot, FPS)
+    assert prep.bad["repair_moved"][100:106].any() and prep.bad_any()[100:106].all()

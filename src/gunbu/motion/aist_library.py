@@ -159,6 +159,7 @@ def _sequence(path: Path) -> dict[str, Any]:
         "tempo_check": prep.tempo_check,
         "bad_share": {c: float(m.mean()) for c, m in prep.bad.items()},
         "share": share,
+        "repaired_share": float(prep.repaired.mean()),
         "candidates": [],
         "dropped": {},
         "motion": None,
@@ -210,9 +211,18 @@ def build(
     candidates: list[_Candidate] = []
     preps: dict[str, tuple[np.ndarray, np.ndarray, np.ndarray, float]] = {}
     bad_share: dict[str, list[float]] = {}
+    repaired: list[float] = []
     paths = [data_dir / "clips" / f"{n.name}.npz" for n in used]
     for k, (n, res) in enumerate(zip(used, _map(_sequence, paths, jobs), strict=True)):
-        report["tempo"].append({"name": n.name, **res["tempo_check"], "bad_share": round(res["share"], 4)})
+        report["tempo"].append(
+            {
+                "name": n.name,
+                **res["tempo_check"],
+                "bad_share": round(res["share"], 4),
+                "repaired_share": round(res["repaired_share"], 4),
+            }
+        )
+        repaired.append(res["repaired_share"])
         for crit, value in res["bad_share"].items():
             bad_share.setdefault(crit, []).append(value)
         share = res["share"]
@@ -233,6 +243,7 @@ def build(
         preps[n.name] = res["motion"]
         progress(f"[{k + 1}/{len(used)}] {n.name}: {len(cands)} moves, {share:.0%} bad frames")
     report["frames_bad_share"] = {c: round(float(np.mean(v)), 4) for c, v in bad_share.items()}
+    report["frames_repaired_share"] = round(float(np.mean(repaired)), 4) if repaired else 0.0
     # Near-duplicates: best first (fewest nearby bad frames, best seam), then by name for stability.
     order = sorted(range(len(candidates)), key=lambda i: (candidates[i].quality, candidates[i].name))
     groups = [

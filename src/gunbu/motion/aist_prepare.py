@@ -15,6 +15,7 @@ from typing import Any
 
 import numpy as np
 from scipy.ndimage import median_filter
+from scipy.signal import savgol_filter
 
 from gunbu.motion import aistpp, measures, segment
 from gunbu.motion.body import FEET, limb_penetration_m, lowest_body_point_m
@@ -32,6 +33,16 @@ SKATE_M_S = 0.15  # a planted foot sliding faster than this after cleaning
 FLOOR_BELOW_M = 0.01  # soles below the floor by more than this after cleaning
 # Bad frames spread this far (seconds) either side: a glitch spoils its neighbourhood.
 BAD_MARGIN_S = 0.1
+# Jitter and speed spikes are repaired before they are judged: the stretches that shake are
+# low-passed (Savitzky–Golay, quadratic) with the shortest of these windows (frames at 30 fps; about
+# 9, 4 and 2.5 Hz cut-offs) that brings them under the thresholds, blended in over REPAIR_RAMP_S;
+# what still shakes after the last is dropped as before (docs/MOTION.md, "Repair before filter").
+REPAIR_WINDOWS = (7, 11, 15)
+REPAIR_ORDER = 2
+REPAIR_RAMP_S = 0.1
+# A repaired frame whose body-relative joints the filter moved by more than this on average was a
+# wrong pose (a flipped or folded fit), not noise on a right one: it stays bad ("repair_moved").
+REPAIR_MAX_M = 0.05
 
 
 @dataclass
@@ -46,6 +57,7 @@ class Prepared:
     tempo_bpm: float
     frames_per_count: float
     bad: dict[str, np.ndarray]  # per-frame masks by criterion
+    repaired: np.ndarray  # (T,) frames the jitter / speed-spike repair changed (with its ramps)
     hit_strength: np.ndarray  # per half-count position from frame 0
     tempo_check: dict[str, Any]
     lowest_non_foot_m: np.ndarray
@@ -124,11 +136,7 @@ def frame_quality(
     """Per-frame bad masks by criterion, and the raw per-frame measures they come from."""
     pos, glob = skeleton.fk_matrices(root, rotations)
     jitter = jitter_m(pos, fps, skeleton)
-    rel = pos - pos[:, :1]
-    # Speed between consecutive frames (a one-frame teleport shows in full; a central difference
-    # would halve it), the faster of the two steps touching each frame.
-    step = np.linalg.norm(np.diff(rel, axis=0), axis=-1).max(axis=1) * fps
-    speed = np.maximum(np.concatenate([[0.0], step]), np.concatenate([step, [0.0]]))
+    speed = spike_speed_m_s(pos, fps)
     limb = limb_penetration_m(pos, glob)
     soles = sole_points(skeleton, root, rotations)  # (T, 2, 2, 3)
     heights = soles[..., 1]
@@ -149,6 +157,15 @@ def frame_quality(
     return bad, raw
 
 
+def spike_speed_m_s(positions_m: np.ndarray, fps: float) -> np.ndarray:
+    """Per frame (T,), the fastest joint relative to the hips between consecutive frames (a one-frame
+    teleport shows in full; a central difference would halve it), the faster of the two steps
+    touching each frame."""
+    rel = positions_m - positions_m[:, :1]
+    step = np.linalg.norm(np.diff(rel, axis=0), axis=-1).max(axis=1) * fps
+    return np.asarray(np.maximum(np.concatenate([[0.0], step]), np.concatenate([step, [0.0]])))
+
+
 def jitter_m(positions_m: np.ndarray, fps: float, skeleton: Skeleton = SKELETON) -> np.ndarray:
     """Per frame (T,), the torso's sustained frame-to-frame noise (m).
 
@@ -163,6 +180,56 @@ def jitter_m(positions_m: np.ndarray, fps: float, skeleton: Skeleton = SKELETON)
     out = np.zeros(len(positions_m))
     out[2 : 2 + len(noise)] = noise
     return np.asarray(median_filter(out, size=max(1, int(round(fps / 3))) | 1, mode="nearest"))
+
+
+def glitches(positions_m: np.ndarray, fps: float, skeleton: Skeleton = SKELETON) -> np.ndarray:
+    """Frames (T,) whose torso shakes (:func:`jitter_m` above JITTER_M) or a joint spikes (faster than
+    SPEED_SPIKE_M_S relative to the hips between consecutive frames): what the repair low-passes."""
+    speed = spike_speed_m_s(positions_m, fps)
+    return np.asarray((jitter_m(positions_m, fps, skeleton) > JITTER_M) | (speed > SPEED_SPIKE_M_S))
+
+
+def _continuous(rotations: np.ndarray) -> np.ndarray:
+    """Quaternions (T, J, 4) with each one on the same hemisphere as the frame before (q and -q are
+    the same rotation; a filter over the components needs them continuous)."""
+    q = rotations.copy()
+    for t in range(1, len(q)):
+        flip = np.einsum("ji,ji->j", q[t], q[t - 1]) < 0.0
+        q[t, flip] *= -1.0
+    return q
+
+
+def repair_glitches(
+    root: np.ndarray, rotations: np.ndarray, fps: float, skeleton: Skeleton = SKELETON
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Low-pass the stretches that shake or spike, window by window (REPAIR_WINDOWS), each pass only
+    where the last still fails; returns root, rotations and the frames changed (T,).
+
+    The filtered motion is blended in with a ramp of REPAIR_RAMP_S either side of each stretch (no
+    step at its edges); quaternions are filtered as continuous components and renormalised, which
+    is exact enough for the short windows used."""
+    root, rot = np.asarray(root, dtype=float).copy(), _continuous(np.asarray(rotations, dtype=float))
+    changed = np.zeros(len(root), dtype=bool)
+    margin, ramp = int(round(BAD_MARGIN_S * fps)), max(1, int(round(REPAIR_RAMP_S * fps)))
+    for window in REPAIR_WINDOWS:
+        if len(root) <= window:
+            break
+        bad = glitches(skeleton.fk(root, rot), fps, skeleton)
+        if not bad.any():
+            break
+        core = _dilate(bad, margin).astype(float)
+        # The weight: 1 on the dilated stretch, falling linearly to 0 over ``ramp`` frames outside it.
+        kernel = np.ones(2 * ramp + 1) / (2 * ramp + 1)
+        weight = np.clip(np.convolve(_dilate(bad, margin + ramp).astype(float), kernel, "same"), 0, 1)
+        weight = np.maximum(weight, core)
+        smooth_rot = savgol_filter(rot, window, REPAIR_ORDER, axis=0, mode="interp")
+        smooth_root = savgol_filter(root, window, REPAIR_ORDER, axis=0, mode="interp")
+        w = weight[:, None]
+        root = (1.0 - w) * root + w * smooth_root
+        rot = (1.0 - w[:, :, None]) * rot + w[:, :, None] * smooth_rot
+        rot /= np.linalg.norm(rot, axis=-1, keepdims=True)
+        changed |= weight > 0.0
+    return root, rot, changed
 
 
 def prepare(path: Path, skeleton: Skeleton = SKELETON) -> Prepared:
@@ -182,10 +249,14 @@ def prepare_motion(
     fps: float,
     skeleton: Skeleton = SKELETON,
 ) -> Prepared:
-    """Clean, measure and beat-analyse a sequence already on Gunbu's skeleton."""
-    footing = clean_feet(root_pos, rotations, fps, skeleton)
+    """Repair, clean, measure and beat-analyse a sequence already on Gunbu's skeleton."""
+    fixed_root, fixed_rot, repaired = repair_glitches(root_pos, rotations, fps, skeleton)
+    before, after = skeleton.fk(root_pos, rotations), skeleton.fk(fixed_root, fixed_rot)
+    moved = np.linalg.norm((after - after[:, :1]) - (before - before[:, :1]), axis=-1).mean(axis=1)
+    footing = clean_feet(fixed_root, fixed_rot, fps, skeleton)
     root, rot, contacts = footing.root_pos, footing.rotations, footing.contacts
     bad, _ = frame_quality(root, rot, contacts, fps, skeleton)
+    bad["repair_moved"] = moved > REPAIR_MAX_M
     margin = int(round(BAD_MARGIN_S * fps))
     bad = {k: (v if k == "planted_skate" else _dilate(v, margin)) for k, v in bad.items()}
     pos, glob = skeleton.fk_matrices(root, rot)
@@ -206,6 +277,7 @@ def prepare_motion(
         tempo_bpm=tempo,
         frames_per_count=fpc,
         bad=bad,
+        repaired=repaired,
         hit_strength=strength,
         tempo_check=check,
         lowest_non_foot_m=lowest_body_point_m(pos, glob, FEET | {"leftLowerLeg", "rightLowerLeg"}),
