@@ -122,7 +122,7 @@ def test_a_shaking_torso_is_repaired_in_place_and_the_rest_left_as_captured() ->
     assert jitter_m(prep.positions, FPS).max() <= JITTER_M
     # Outside the stretch and its ramps the motion is the captured one (the legs are the feet
     # cleaning's: compared above them).
-    far = np.r_[0:70, 170:len(root)]
+    far = np.r_[0:70, 170 : len(root)]
     assert not prep.repaired[far].any()
     upper = [SKELETON.index(j) for j in ("spine", "chest", "head", "leftUpperArm", "rightLowerArm")]
     same = np.abs(np.einsum("tji,tji->tj", prep.rotations[far][:, upper], rot[far][:, upper]))
