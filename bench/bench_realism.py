@@ -102,6 +102,27 @@ def library_items(genres: set[str] | None = None) -> list[tuple[np.ndarray, floa
 
 
 PLANTED: dict[str, list[float]] = {}
+# Danced counts of the default-library shows by what the move is (the store's kind: phrase, half,
+# piece, basic, accent; "mirrored" on top; travel and keyframed moves), to see how the fill samples.
+COMPOSITION: dict[str, dict[str, int]] = {}
+
+
+def tally(kind: str, plan: object) -> None:
+    """Add a plan's danced counts to COMPOSITION[kind] by the kind of move they dance."""
+    from gunbu.motion.library import aist_store_dir
+    from gunbu.motion.movestore import read_store
+
+    store = read_store(aist_store_dir(), mirrors=True)
+    out = COMPOSITION.setdefault(kind, {})
+    for slot in plan.slots:  # type: ignore[attr-defined]
+        n = slot.end_count - slot.start_count
+        what = str(store.info(slot.move).get("kind", "?")) if slot.move in store else "keyframed"
+        out[what] = out.get(what, 0) + n
+        out["all"] = out.get("all", 0) + n
+        if slot.move.endswith("_mirror"):
+            out["mirrored"] = out.get("mirrored", 0) + n
+
+
 _MUSIC: dict[Path, object] = {}
 
 
@@ -132,6 +153,8 @@ def show_items(
             style = genre if kind == "style" else "auto"
             p = make_plan(music, dancers, library, Stage(), 0, style=style)  # type: ignore[arg-type]
         baked = bake(p, library, fps=30)
+        if kind in ("style", "auto"):
+            tally(kind, p)
         for d in range(dancers):
             out.append((baked.joint_positions(d), float(baked.fps), baked.rotations[d]))
             if baked.planted is not None:
@@ -283,6 +306,11 @@ def main(argv: list[str] | None = None) -> int:
         add(label, items)
         if kind in PLANTED:
             results[label]["planted_skating_ratio"] = float(np.nanmean(PLANTED[kind]))
+    for kind, c in COMPOSITION.items():
+        log(
+            f"{kind}: danced counts by move kind "
+            + ", ".join(f"{k} {v / c['all']:.1%}" for k, v in sorted(c.items()))
+        )
     print(section(results, len(held), sorted(split.held_out_dancers), songs, genres, args.songs, t_start))
     return 0
 
