@@ -8,10 +8,14 @@ hook meets the same gaps in the same order, so it gets the same fills.
 
 from __future__ import annotations
 
+from bisect import bisect_left, bisect_right
+from collections.abc import Iterable
+
 import numpy as np
 
 from gunbu.choreo.context import PlanContext
 from gunbu.choreo.keymotions import MoveInfo, base_name
+from gunbu.choreo.model import MoveSlot
 from gunbu.choreo.rules import FillRules
 from gunbu.choreo.sections import SectionDesign
 from gunbu.choreo.seeding import rng_for
@@ -28,23 +32,39 @@ def fill_timeline(
     ctx: PlanContext,
     only: set[int] | None = None,
     skip: set[int] | frozenset[int] = frozenset(),
+    usage: dict[str, int] | None = None,
 ) -> None:
-    """Fill every empty count of the sections ``only`` (all but ``skip``) through ``graph``."""
+    """Fill every empty count of the sections ``only`` (all but ``skip``) through ``graph``.
+
+    ``usage``: the danced counts per move of the timeline so far (:func:`danced_counts`) when the
+    caller keeps them (a hook's returns fill one after another); the dict is updated here."""
     moves, rules, seed = ctx.moves, ctx.rules, ctx.seed
     repeat_labels = set(rules.structure.repeat_labels)
     cache: dict[tuple, list[str]] = {}
     bounds = [d.start_count for d in designs]
-    usage = _usage(tl)
+    usage = danced_counts(tl.slots) if usage is None else usage
+    ordered = all(a <= b for a, b in zip(bounds[:-1], bounds[1:], strict=True))
+    lo, hi = 0, tl.n_counts
+    if only and ordered:
+        # The counts the sections ``only`` cover (each runs to the next one's start): a hook's return
+        # looks at its own counts, not at every dancer's whole song once per return (issue 17).
+        lo = min(bounds[i] if i > 0 else 0 for i in only)
+        hi = max(bounds[i + 1] if i + 1 < len(bounds) else tl.n_counts for i in only)
     # A hook's fills are danced again at every return (hook_copy): they count that many times.
     times: dict[str, int] = {}
     for d in designs:
         times[d.key] = times.get(d.key, 0) + 1
     for k in range(tl.n):
         seen: dict[tuple, int] = {}
-        for gs, ge in tl.gaps(k):
-            cuts = [gs, *[b for b in bounds if gs < b < ge], ge]
+        for gs, ge in tl.gaps(k, lo, hi):
+            inner = (
+                bounds[bisect_right(bounds, gs) : bisect_left(bounds, ge)]
+                if ordered
+                else [b for b in bounds if gs < b < ge]
+            )
+            cuts = [gs, *inner, ge]
             for s, e in zip(cuts[:-1], cuts[1:], strict=True):
-                di = _design_index(bounds, s)
+                di = _design_index(bounds, s, ordered)
                 if di in skip or (only is not None and di not in only):
                     continue
                 d = designs[di]
@@ -89,10 +109,10 @@ def fill_timeline(
                     c += length
 
 
-def _usage(tl: Timeline) -> dict[str, int]:
-    """Danced counts per move (a move and its mirror together) over all dancers so far."""
-    out: dict[str, int] = {}
-    for sl in tl.slots:  # base_name inlined: this runs over every slot once per return of a hook
+def danced_counts(slots: Iterable[MoveSlot], out: dict[str, int] | None = None) -> dict[str, int]:
+    """Danced counts per move (a move and its mirror together) of ``slots``, added to ``out``."""
+    out = {} if out is None else out
+    for sl in slots:  # base_name inlined: this runs over every slot of the show
         m = sl.move
         b = m[: -len("_mirror")] if m.endswith("_mirror") else m
         out[b] = out.get(b, 0) + sl.end_count - sl.start_count
@@ -148,7 +168,10 @@ def _spread_fill(
     return best[1]
 
 
-def _design_index(bounds: list[int], count: int) -> int:
+def _design_index(bounds: list[int], count: int, ordered: bool) -> int:
+    """The last section starting at or before ``count`` (the first one before them all)."""
+    if ordered:
+        return max(0, bisect_right(bounds, count) - 1)
     i = 0
     for j, b in enumerate(bounds):
         if b <= count:

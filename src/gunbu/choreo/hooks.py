@@ -10,7 +10,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 from gunbu.choreo.context import PlanContext
-from gunbu.choreo.fill import fill_timeline
+from gunbu.choreo.fill import danced_counts, fill_timeline
 from gunbu.choreo.model import Decision
 from gunbu.choreo.rules import Rules
 from gunbu.choreo.sections import SectionDesign
@@ -55,10 +55,18 @@ def repeat_hooks(
     The decisions are stated by :func:`hook_decisions` once the plan's later steps (stamina, mirrored
     halves) have had their say, so the share they state is the show's."""
     out = []
+    # The danced counts per move, kept up with the slots the returns add (they only add slots): not
+    # counted again over the whole show at every return (issue 17).
+    usage = danced_counts(tl.slots)
+    seen = len(tl.slots)
     for i in sorted(returns):
         src, dst = designs[returns[i]], designs[i]
         length = hook_copy(tl, src, dst)
-        fill_timeline(tl, designs, graph, ctx, only={i})  # the joins and this time's gaps
+        danced_counts(tl.slots[seen:], usage)
+        seen = len(tl.slots)
+        fill_timeline(tl, designs, graph, ctx, only={i}, usage=dict(usage))  # the joins and this time's gaps
+        danced_counts(tl.slots[seen:], usage)
+        seen = len(tl.slots)
         out.append(HookReturn(src.start_count, dst.start_count, length, dst.texture.label))
     return out
 
@@ -89,9 +97,12 @@ def hook_copy(tl: Timeline, src: SectionDesign, dst: SectionDesign) -> int:
     offset = dst.start_count - src.start_count
     length = min(src.end_count - src.start_count, dst.end_count - dst.start_count)
     end = src.start_count + length
-    for sl in sorted(tl.slots, key=lambda x: (x.dancer, x.start_count)):
-        if sl.role == "travel" or sl.start_count < src.start_count or sl.end_count > end:
-            continue
+    first = [
+        sl
+        for sl in tl.slots
+        if sl.role != "travel" and sl.start_count >= src.start_count and sl.end_count <= end
+    ]
+    for sl in sorted(first, key=lambda x: (x.dancer, x.start_count)):
         s0, e0 = sl.start_count + offset, sl.end_count + offset
         if tl.free(sl.dancer, s0, e0):
             why = f"{dst.texture.label} returns: as at counts {sl.start_count}–{sl.end_count - 1} (the hook); {sl.reason}"

@@ -68,12 +68,12 @@ def low_moves(ctx: PlanContext) -> dict[int, list[str]]:
     return out
 
 
-def _free_slots(tl: Timeline, k: int, a: int, b: int, min_counts: int) -> list[MoveSlot] | None:
-    """Dancer k's slots wholly inside [a, b) that are free to change (no travel, accent, canon, device,
-    hook return or pinned move), when they cover at least ``min_counts`` counts; else None."""
+def _free_slots(mine: list[MoveSlot], k: int, a: int, b: int, min_counts: int) -> list[MoveSlot] | None:
+    """Dancer k's slots (``mine``) wholly inside [a, b) that are free to change (no travel, accent,
+    canon, device, hook return or pinned move), when they cover at least ``min_counts`` counts; else None."""
     own = [
         s
-        for s in tl.slots
+        for s in mine
         if s.dancer == k
         and a <= s.start_count
         and s.end_count <= b
@@ -186,6 +186,13 @@ def stage_levels(
     done: set[tuple[str, int]] = set()  # (why, section start): one eight per reason and part
     taken: set[int] = set()
     out: list[Decision] = []
+    # Each dancer's slots, indexed once and kept up as the levels change them, and the slots the
+    # levels replace, dropped from the timeline at the end: not a pass over the whole show's slots
+    # per place and dancer (issue 17).
+    by_dancer: dict[int, list[MoveSlot]] = {}
+    for x in tl.slots:
+        by_dancer.setdefault(x.dancer, []).append(x)
+    drop: set[int] = set()
     for spot in _spots(designs, spans, ctx):
         a = spot.start
         d = next((x for x in designs if x.start_count <= a < x.end_count), None)
@@ -196,24 +203,28 @@ def stage_levels(
         if key in done:
             continue
         low, who_why = who_goes_low(f.positions, spot.standing, lv.row_m)
-        rows = {k: _free_slots(tl, k, a, a + 8, lv.min_counts) for k in low}
+        rows = {k: _free_slots(by_dancer.get(k, []), k, a, a + 8, lv.min_counts) for k in low}
         if not low or any(r is None for r in rows.values()):
             continue
         plans = {k: _low_runs(rows[k] or [], d.texture.energy, pool, ctx, lv.min_counts) for k in low}
         if any(pl is None for pl in plans.values()):
             continue
         reason = f"levels: {who_why} ({spot.why}; rules [formation.levels])"
-        drop = {id(x) for k in low for run, _ in plans[k] or [] for x in run}
-        tl.slots = [x for x in tl.slots if id(x) not in drop]
+        gone = {id(x) for k in low for run, _ in plans[k] or [] for x in run}
+        drop |= gone
         for k in low:
+            by_dancer[k] = [x for x in by_dancer.get(k, []) if id(x) not in gone]
             for run, moves in plans[k] or []:
                 c = run[0].start_count
                 tl.busy[k, c : run[-1].end_count] = False
                 for m in moves:
                     tl.put(k, m, c, c + ctx.moves[m].counts, "group", reason)
+                    by_dancer[k].append(tl.slots[-1])
                     c += ctx.moves[m].counts
         done.add(key)
         taken.add(a)
         text = f"{spot.label or d.texture.label}: {_names(low)} low while the others stand: {who_why} ({spot.why})"
         out.append(Decision(a, a + 8, "levels", text, tuple(low)))
+    if drop:  # a level's own moves are never replaced by a later one (reason "levels")
+        tl.slots = [x for x in tl.slots if id(x) not in drop]
     return out

@@ -148,9 +148,12 @@ def keep_stamina(
     return decisions
 
 
-def hook_copies(tl: Timeline, i: int, hooks: Sequence[HookReturn]) -> list[int]:
+def hook_copies(
+    tl: Timeline, i: int, hooks: Sequence[HookReturn], own: Sequence[int] | None = None
+) -> list[int]:
     """Slot ``i`` and its copies in the hook it belongs to (the first time and every return dance the
-    same move at the same place in the hook): the slots of the same dancer and move at those counts."""
+    same move at the same place in the hook): the slots of the same dancer and move at those counts.
+    ``own``: the indices of that dancer's slots when known (:class:`_Neighbours`), else all are read."""
     s = tl.slots[i]
     src = next(
         (
@@ -171,9 +174,10 @@ def hook_copies(tl: Timeline, i: int, hooks: Sequence[HookReturn]) -> list[int]:
         return [i]
     first, at = src
     starts = {first + at} | {h.dst_start + at for h in hooks if h.src_start == first}
+    slots = tl.slots
     return [
         j
-        for j, o in enumerate(tl.slots)
+        for j, o in ((j, slots[j]) for j in (range(len(slots)) if own is None else sorted(own)))
         if o.dancer == s.dancer
         and o.move == s.move
         and o.start_count in starts
@@ -344,7 +348,7 @@ def _calmer(
         )
         if new is None:
             continue
-        copies = hook_copies(tl, i, hooks) if _is_hook(s, swapper.keep) else [i]
+        copies = hook_copies(tl, i, hooks, near.slots_of(s.dancer)) if _is_hook(s, swapper.keep) else [i]
         done = [
             _swap(tl, j, new, why + (" (with the hook's copies)" if len(copies) > 1 else "")) for j in copies
         ]

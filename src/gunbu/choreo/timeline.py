@@ -53,16 +53,12 @@ class Timeline:
                 placed.append(k)
         return placed
 
-    def gaps(self, dancer: int) -> list[tuple[int, int]]:
-        row = self.busy[dancer]
-        out = []
-        c = 0
-        while c < self.n_counts:
-            if row[c]:
-                c += 1
-                continue
-            s = c
-            while c < self.n_counts and not row[c]:
-                c += 1
-            out.append((s, c))
-        return out
+    def gaps(self, dancer: int, start: int = 0, end: int | None = None) -> list[tuple[int, int]]:
+        """Dancer ``dancer``'s runs of free counts [s, e) in time order, cut to ``start``..``end``."""
+        end = self.n_counts if end is None else min(end, self.n_counts)
+        start = max(0, start)
+        if end <= start:
+            return []
+        free = np.concatenate([[False], ~self.busy[dancer, start:end], [False]])
+        edges = np.flatnonzero(free[1:] != free[:-1]) + start
+        return list(zip(edges[::2].tolist(), edges[1::2].tolist(), strict=True))

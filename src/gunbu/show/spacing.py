@@ -82,19 +82,27 @@ MAX_PASSES = 4
 def _keep_apart_pass(
     root: np.ndarray, mark: np.ndarray, min_dist_m: float, smooth_frames: int
 ) -> np.ndarray | None:
-    """One pass of :func:`keep_bodies_apart`: the frames it damped, or None when no pair was too close."""
-    n = root.shape[0]
+    """One pass of :func:`keep_bodies_apart`: the frames it damped, or None when no pair was too close.
+
+    Only the blocks of frames where two dancers' boxes (their hips' extent over the block) come
+    within reach are tested frame by frame (issue 17: 64 dancers over 20 minutes are 2,016 pairs of
+    36,000 frames); every frame of a pair that could be too close is in such a block.
+    """
+    n, n_frames = root.shape[0], root.shape[1]
     off = root[:, :, [0, 2]] - mark
-    reach = np.linalg.norm(off, axis=2).max(axis=1)
     scale = np.ones(root.shape[:2])
     steps = np.linspace(1.0, 0.0, 9)[1:]
+    lo, hi = _block_boxes(root[:, :, [0, 2]])
+    reach2 = (min_dist_m + _BOX_MARGIN_M) ** 2
     for i in range(n - 1):
-        for j in range(i + 1, n):
-            d_mark = np.linalg.norm(mark[i] - mark[j], axis=1)
-            if float((d_mark - reach[i] - reach[j]).min()) >= min_dist_m:
-                continue  # these two can never meet, whatever their moves do
-            rel_mark = mark[i] - mark[j]
-            rel_off = off[i] - off[j]
+        gap = np.maximum(np.maximum(lo[i + 1 :] - hi[i], lo[i] - hi[i + 1 :]), 0.0)  # (n-i-1, B, 2)
+        near = gap[..., 0] ** 2 + gap[..., 1] ** 2 < reach2
+        for jj in np.flatnonzero(near.any(axis=1)).tolist():
+            j = i + 1 + jj
+            frames = (np.flatnonzero(near[jj])[:, None] * _BLOCK + np.arange(_BLOCK)).reshape(-1)
+            frames = frames[frames < n_frames]
+            rel_mark = mark[i, frames] - mark[j, frames]
+            rel_off = off[i, frames] - off[j, frames]
             bad = np.linalg.norm(rel_mark + rel_off, axis=1) < min_dist_m
             if not bad.any():
                 continue
@@ -106,7 +114,7 @@ def _keep_apart_pass(
                 need[ok] = s_try
                 open_ &= ~ok
             need[open_] = 0.0
-            idx = np.flatnonzero(bad)
+            idx = frames[bad]
             scale[i, idx] = np.minimum(scale[i, idx], need)
             scale[j, idx] = np.minimum(scale[j, idx], need)
     damped = (scale < 1.0).any(axis=0)
@@ -114,3 +122,18 @@ def _keep_apart_pass(
         return None
     _damp_offsets(root, mark, off, scale, smooth_frames)
     return np.asarray(damped)
+
+
+# Frames per block of the pair test's boxes, and the margin (m) on the boxes' reach: far above the
+# rounding between a dancer's hips and its mark plus offset.
+_BLOCK = 32
+_BOX_MARGIN_M = 1e-6
+
+
+def _block_boxes(xz: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Each dancer's box per block of ``_BLOCK`` frames: lowest and highest x, z, each (N, B, 2)."""
+    n, n_frames = xz.shape[0], xz.shape[1]
+    n_blocks = -(-n_frames // _BLOCK)
+    padded = np.concatenate([xz, np.repeat(xz[:, -1:], n_blocks * _BLOCK - n_frames, axis=1)], axis=1)
+    blocks = padded.reshape(n, n_blocks, _BLOCK, 2)
+    return blocks.min(axis=2), blocks.max(axis=2)
