@@ -30,8 +30,10 @@ RELEASE_FRAMES = 6
 # A planted stretch whose foot moves further than this from its place (m) is a slide or a step along
 # the floor, danced as captured rather than held.
 MAX_SLIDE_M = 0.08
-# Frames :func:`segments` looks ahead before it looks at the whole rest of a stretch.
+# Frames :func:`segments` looks ahead before it looks at the whole rest of a stretch, and the longest
+# stretch whose frames it compares all with all.
 SCAN_FRAMES = 32
+PAIRWISE_FRAMES = 256
 # How much of the toes' direction the knee's bend direction takes (enough to bend a straight leg).
 POLE_TOES = 0.05
 
@@ -71,6 +73,16 @@ for _r in range(1, RELEASE_FRAMES + 1):
 def segments(free: np.ndarray, radius: float) -> list[int]:
     """Where a planted stretch's foot (free path (T, 2)) must be put down anew: the first frame, and
     every frame whose foot has moved more than ``radius`` from where it was last put down."""
+    if len(free) <= PAIRWISE_FRAMES:
+        # Every frame's first later frame out of reach, from all pairs at once (the same distances):
+        # the walk from place to place is then a few integer steps (issue 17: 15,000 stretches).
+        d = free[None, :, :] - free[:, None, :]  # d[a, j] = free[j] - free[a]
+        out = np.triu(np.hypot(d[..., 0], d[..., 1]) > radius, k=1)
+        nxt = np.where(out.any(axis=1), out.argmax(axis=1), 0).tolist()
+        starts = [0]
+        while nxt[starts[-1]]:
+            starts.append(nxt[starts[-1]])
+        return starts
     starts = [0]
     while True:
         # The first later frame out of reach of the last place, found over the whole rest at once.
