@@ -34,6 +34,7 @@ MAX_SLIDE_M = 0.08
 # stretch whose frames it compares all with all.
 SCAN_FRAMES = 32
 PAIRWISE_FRAMES = 256
+_LATER = np.triu(np.ones((PAIRWISE_FRAMES, PAIRWISE_FRAMES), dtype=bool), k=1)  # [a, j]: j after a
 # How much of the toes' direction the knee's bend direction takes (enough to bend a straight leg).
 POLE_TOES = 0.05
 
@@ -77,7 +78,8 @@ def segments(free: np.ndarray, radius: float) -> list[int]:
         # Every frame's first later frame out of reach, from all pairs at once (the same distances):
         # the walk from place to place is then a few integer steps (issue 17: 15,000 stretches).
         d = free[None, :, :] - free[:, None, :]  # d[a, j] = free[j] - free[a]
-        out = np.triu(np.hypot(d[..., 0], d[..., 1]) > radius, k=1)
+        n = len(free)
+        out = (np.hypot(d[..., 0], d[..., 1]) > radius) & _LATER[:n, :n]
         nxt = np.where(out.any(axis=1), out.argmax(axis=1), 0).tolist()
         starts = [0]
         while nxt[starts[-1]]:
