@@ -30,11 +30,8 @@ RELEASE_FRAMES = 6
 # A planted stretch whose foot moves further than this from its place (m) is a slide or a step along
 # the floor, danced as captured rather than held.
 MAX_SLIDE_M = 0.08
-# Frames :func:`segments` looks ahead before it looks at the whole rest of a stretch, and the longest
-# stretch whose frames it compares all with all.
+# Frames :func:`segments` looks ahead before it looks at the whole rest of a stretch.
 SCAN_FRAMES = 32
-PAIRWISE_FRAMES = 256
-_LATER = np.triu(np.ones((PAIRWISE_FRAMES, PAIRWISE_FRAMES), dtype=bool), k=1)  # [a, j]: j after a
 # How much of the toes' direction the knee's bend direction takes (enough to bend a straight leg).
 POLE_TOES = 0.05
 
@@ -74,17 +71,6 @@ for _r in range(1, RELEASE_FRAMES + 1):
 def segments(free: np.ndarray, radius: float) -> list[int]:
     """Where a planted stretch's foot (free path (T, 2)) must be put down anew: the first frame, and
     every frame whose foot has moved more than ``radius`` from where it was last put down."""
-    if len(free) <= PAIRWISE_FRAMES:
-        # Every frame's first later frame out of reach, from all pairs at once (the same distances):
-        # the walk from place to place is then a few integer steps (issue 17: 15,000 stretches).
-        d = free[None, :, :] - free[:, None, :]  # d[a, j] = free[j] - free[a]
-        n = len(free)
-        out = (np.hypot(d[..., 0], d[..., 1]) > radius) & _LATER[:n, :n]
-        nxt = np.where(out.any(axis=1), out.argmax(axis=1), 0).tolist()
-        starts = [0]
-        while nxt[starts[-1]]:
-            starts.append(nxt[starts[-1]])
-        return starts
     starts = [0]
     while True:
         # The first later frame out of reach of the last place, found over the whole rest at once.
@@ -98,6 +84,37 @@ def segments(free: np.ndarray, radius: float) -> list[int]:
         if out.size == 0:
             return starts
         starts.append(a + 1 + int(out[0]))
+
+
+def places(floor: np.ndarray, a: np.ndarray, b: np.ndarray, radius: float) -> list[list[int]]:
+    """:func:`segments` of every stretch [a, b) of the floor path ``floor`` (T, 2) at once: the frames
+    (absolute) where each stretch's foot is put down. All stretches step together, one place a round,
+    looking ``SCAN_FRAMES`` ahead in one array operation (the same distances as :func:`segments`);
+    a stretch whose foot stays longer in reach looks at the rest of it alone (issue 17: 44,000
+    stretches in a 20-minute 64-dancer show)."""
+    out: list[list[int]] = [[int(x)] for x in a.tolist()]
+    active = np.arange(len(a))
+    anchor = np.asarray(a, dtype=int).copy()
+    ahead = np.arange(1, SCAN_FRAMES + 1)
+    last = len(floor) - 1
+    while active.size:
+        at, end = anchor[active], b[active]
+        idx = at[:, None] + ahead
+        d = floor[np.minimum(idx, last)] - floor[at][:, None]
+        far = (np.hypot(d[..., 0], d[..., 1]) > radius) & (idx < end[:, None])
+        found = far.any(axis=1)
+        nxt = np.where(found, at + 1 + far.argmax(axis=1), -1)
+        for i in np.flatnonzero(~found & (at + 1 + SCAN_FRAMES < end)).tolist():
+            m, x = int(active[i]), int(at[i])  # in reach all the window long: the rest of the stretch
+            rest = floor[x + 1 : int(b[m])] - floor[x]
+            beyond = np.flatnonzero(np.hypot(rest[:, 0], rest[:, 1]) > radius)
+            nxt[i] = x + 1 + int(beyond[0]) if beyond.size else -1
+        moving = nxt >= 0
+        for m, x in zip(active[moving].tolist(), nxt[moving].tolist(), strict=True):
+            out[m].append(x)
+        anchor[active[moving]] = nxt[moving]
+        active = active[moving]
+    return out
 
 
 def _targets(ankle: np.ndarray, planted: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -164,12 +181,12 @@ def _lock_stretches(
     s1: list[int] = []
     before: list[int] = []
     last = np.empty(len(a), dtype=int)
-    for m, (lo, hi) in enumerate(zip(a.tolist(), b.tolist(), strict=True)):
-        cuts = [*segments(floor[lo:hi], MAX_SLIDE_M), hi - lo]
-        s0 += [lo + c for c in cuts[:-1]]
-        s1 += [lo + c for c in cuts[1:]]
-        before += [-1] + [lo + c for c in cuts[:-2]]
-        last[m] = lo + cuts[-2]
+    for m, (hi, put) in enumerate(zip(b.tolist(), places(floor, a, b, MAX_SLIDE_M), strict=True)):
+        cuts = [*put, hi]
+        s0 += cuts[:-1]
+        s1 += cuts[1:]
+        before += [-1, *cuts[:-2]]
+        last[m] = cuts[-2]
     start, end, prev = np.array(s0), np.array(s1), np.array(before)
     fx, fz = floor[:, 0], floor[:, 1]
     frames = np.repeat(start, end - start)
