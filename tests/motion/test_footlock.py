@@ -6,7 +6,16 @@ import numpy as np
 
 from gunbu.motion import SKELETON
 from gunbu.motion.blend import inertialize
-from gunbu.motion.footlock import MAX_SLIDE_M, RELEASE_FRAMES, _ease, _targets, lock_feet, runs, segments
+from gunbu.motion.footlock import (
+    MAX_SLIDE_M,
+    RELEASE_FRAMES,
+    _ease,
+    _targets,
+    lock_feet,
+    places,
+    runs,
+    segments,
+)
 
 
 def _standing(frames: int) -> tuple[np.ndarray, np.ndarray]:
@@ -114,3 +123,17 @@ def test_vectorised_targets_match_stretch_by_stretch():
         got, want = _targets(ankle, planted), _targets_one_by_one(ankle, planted)
         for g, w in zip(got, want, strict=True):
             assert np.array_equal(g, w), trial
+
+
+def test_places_of_all_stretches_at_once_are_each_stretchs_segments() -> None:
+    """places() (every stretch together, issue 17) puts each foot down where segments() does."""
+    rng = np.random.default_rng(7)
+    for _ in range(40):
+        n = int(rng.integers(50, 1500))
+        floor = np.cumsum(rng.normal(0.0, 0.03 * rng.random(), (n, 2)), axis=0)
+        edges = np.sort(rng.choice(np.arange(n + 1), 2 * int(rng.integers(1, 12)), replace=False))
+        a, b = edges[::2], edges[1::2]
+        want = [
+            [int(lo) + c for c in segments(floor[lo:hi], MAX_SLIDE_M)] for lo, hi in zip(a, b, strict=True)
+        ]
+        assert places(floor, a, b, MAX_SLIDE_M) == want

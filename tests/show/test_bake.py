@@ -284,3 +284,16 @@ def test_a_move_missing_from_the_library_is_refused(library: Library) -> None:
 def test_bad_frame_rates_are_refused(plan: Plan, library: Library, fps) -> None:
     with pytest.raises(InputError, match="fps"):
         bake(plan, library, fps=fps)
+
+
+def test_first_pass_roots_are_the_poses_roots(plan: Plan, library: Library) -> None:
+    """The first pass reads only the roots (issue 17): the same numbers as the whole pose's."""
+    from gunbu.show.bake import Sources, _reading, frame_song_counts
+
+    music = plan.music
+    times = np.arange(frame_count(music.duration_s, 30)) / 30
+    counts = frame_song_counts(music.counts_s, music.tempo_bpm, times)
+    sources = Sources(library, music.tempo_bpm, 30)
+    for k in range(plan.n_dancers):
+        reading = _reading(plan, k, sources, counts)
+        assert np.array_equal(reading.roots(), reading.pose()[1])

@@ -140,11 +140,26 @@ def inertialize(
     carry = (w_prev - w_next) * window[:, None, None]
     norm = np.linalg.norm(carry, axis=2, keepdims=True)
     carry *= np.minimum(1.0, MAX_CARRY_RAD / np.maximum(norm, 1e-12))
+    h0, h1 = _hermite(u)
+    rv = offset[join] * h0[:, None, None] + carry[join] * h1[:, None, None]
+    out_rot = quat.mul(quat.from_rotvec(rv), quat.normalize(rot))
+    return out_rot, inertialize_root(root, u, join, window, (r_prev, v_prev), (r_next, v_next))
+
+
+def inertialize_root(
+    root: np.ndarray,
+    u: np.ndarray,
+    join: np.ndarray,
+    window: np.ndarray,
+    prev: tuple[np.ndarray, np.ndarray],
+    nxt: tuple[np.ndarray, np.ndarray],
+) -> np.ndarray:
+    """The roots of :func:`inertialize` alone (they do not depend on the rotations): ``prev`` and
+    ``nxt`` are (root (K, 3), root velocity (K, 3) per count) at each join."""
+    (r_prev, v_prev), (r_next, v_next) = prev, nxt
     root_carry = (v_prev - v_next) * window[:, None]
     rn = np.linalg.norm(root_carry, axis=1, keepdims=True)
     root_carry *= np.minimum(1.0, MAX_CARRY_M / np.maximum(rn, 1e-12))
     h0, h1 = _hermite(u)
-    rv = offset[join] * h0[:, None, None] + carry[join] * h1[:, None, None]
-    out_rot = quat.mul(quat.from_rotvec(rv), quat.normalize(rot))
-    out_root = root + (r_prev - r_next)[join] * h0[:, None] + root_carry[join] * h1[:, None]
-    return out_rot, out_root
+    out_root: np.ndarray = root + (r_prev - r_next)[join] * h0[:, None] + root_carry[join] * h1[:, None]
+    return out_root

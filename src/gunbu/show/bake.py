@@ -31,7 +31,7 @@ import numpy as np
 from gunbu.choreo.model import Plan
 from gunbu.errors import InputError
 from gunbu.motion import SKELETON, Library, Skeleton
-from gunbu.motion.blend import DEFAULT_BLEND_COUNTS, angular_velocity, inertialize
+from gunbu.motion.blend import DEFAULT_BLEND_COUNTS, angular_velocity, inertialize, inertialize_root
 from gunbu.motion.footlock import lock_feet
 from gunbu.motion.ik import LEGS, soles_of
 from gunbu.motion.skeleton import SOLE_HEIGHT_M
@@ -202,6 +202,29 @@ def _inertialized(
     return inertialize(rot, root, local / window, at.ravel(), win, before, after)
 
 
+def _inertialized_root(
+    timeline: Timeline,
+    piece: np.ndarray,
+    local: np.ndarray,
+    window: np.ndarray,
+    starts: np.ndarray,
+    ends: np.ndarray,
+    root: np.ndarray,
+) -> np.ndarray:
+    """The roots of :func:`_inertialized` alone (the same numbers)."""
+    joins, at = np.unique(piece, return_inverse=True)
+    prev = joins - 1
+    d = np.minimum(VELOCITY_COUNTS, 0.5 * (ends - starts))
+    span = ends[prev] - starts[prev]
+    r1 = timeline.read_root(prev, span)
+    r0 = timeline.read_root(prev, span - d[prev])
+    s0 = timeline.read_root(joins, np.zeros(len(joins)))
+    s1 = timeline.read_root(joins, d[joins])
+    dp, dn = d[prev][:, None], d[joins][:, None]
+    win = np.minimum(DEFAULT_BLEND_COUNTS, 0.5 * (ends - starts))[joins]
+    return inertialize_root(root, local / window, at.ravel(), win, (r1, (r1 - r0) / dp), (s0, (s1 - s0) / dn))
+
+
 @dataclass(frozen=True)
 class _Reading:
     """One dancer's moves laid on the show's frames: which piece and count each frame reads."""
@@ -231,6 +254,19 @@ class _Reading:
                 root[join],
             )
         return rot, root
+
+    def roots(self) -> np.ndarray:
+        """The roots of :meth:`pose` alone: the first pass of a long show, which keeps no rotations,
+        needs only them (issue 17: the rotations are read once, in the second pass)."""
+        piece, local, starts, ends = self.piece, self.local, self.starts, self.ends
+        root = self.timeline.read_root(piece, local)
+        window = np.minimum(DEFAULT_BLEND_COUNTS, 0.5 * (ends - starts))
+        join = (piece > 0) & (local < window[piece])
+        if join.any():
+            root[join] = _inertialized_root(
+                self.timeline, piece[join], local[join], window[piece[join]], starts, ends, root[join]
+            )
+        return root
 
 
 def _reading(plan: Plan, dancer: int, sources: Sources, frame_counts: np.ndarray) -> _Reading:
@@ -263,11 +299,6 @@ def _marks(plan: Plan, dancer: int, reading: _Reading, base_xz: np.ndarray) -> n
     return xz
 
 
-# The unlocked rotations of every distinct pose (below) are kept between the two passes up to this
-# size (bytes); a longer show reads them again in the second pass instead (issue 17: memory linear
-# and bounded).
-KEEP_ROTATIONS_BYTES = 256 * 2**20
-
 # The joints the foot lock solves again (the legs); the rest of a pose's orientations stay as danced.
 _LEG_JOINTS = tuple(SKELETON.index(name) for leg in LEGS for name in leg[:3])
 # The joints whose rotations dancers of one pose share to the bit (the writers compute them once).
@@ -284,8 +315,9 @@ def _pose_key(reading: _Reading) -> tuple[tuple[int, int, int], ...]:
 def bake(plan: Plan, library: Library, fps: int = 30) -> BakedShow:
     """Bake ``plan`` (moves from ``library``) into every dancer's animation at ``fps``.
 
-    Two passes over the dancers: the first reads every move and places every dancer (the spacing
-    needs them all), the second locks the feet and lifts the soles dancer by dancer. Dancers dancing
+    Two passes over the dancers: the first reads every move's roots and places every dancer (the
+    spacing needs them all), the second reads the rotations, locks the feet and lifts the soles
+    dancer by dancer (no pose's rotations are held between the passes: issue 17). Dancers dancing
     the same pose (the same sources on the same counts) read it, and compose its orientations, once.
     The rotations are kept as float32 (the writers' precision is far coarser); the joint speeds
     behind the energy come from the float64 pose.
@@ -306,14 +338,10 @@ def bake(plan: Plan, library: Library, fps: int = 30) -> BakedShow:
     groups: dict[tuple[tuple[int, int, int], ...], list[int]] = {}
     for k, reading in enumerate(readings):
         groups.setdefault(_pose_key(reading), []).append(k)
-    keep = len(groups) * math.prod(shape) * 8 <= KEEP_ROTATIONS_BYTES
     roots, marks, contacts = [np.empty(0)] * n, [np.empty(0)] * n, [(np.empty(0), np.empty(0))] * n
-    unlocked: list[np.ndarray | None] = []
     for members in groups.values():
-        rot, root = readings[members[0]].pose()
-        unlocked.append(rot if keep else None)
-        del rot
         first = readings[members[0]]
+        root = first.roots()  # the first pass needs no rotations: they are read in the second
         planted = first.timeline.planted(first.piece, first.local)
         for k in members:
             xz = _marks(plan, k, readings[k], base_xz)
@@ -337,11 +365,8 @@ def bake(plan: Plan, library: Library, fps: int = 30) -> BakedShow:
     keep_bodies_apart(root_all, plan_xz, 2.0 * radius + 0.1, smooth_frames=half_count)
     rots = np.empty((n, *shape), dtype=np.float32)  # (N, F, J, 4), filled dancer by dancer (issue 16)
     speeds = np.zeros((n, max(n_frames - 1, 0)))
-    for g, members in enumerate(groups.values()):
-        kept = unlocked[g]
-        unlocked[g] = None
-        rot = kept if kept is not None else readings[members[0]].pose()[0]
-        del kept
+    for members in groups.values():
+        rot = readings[members[0]].pose()[0]
         glob = SKELETON.orientations(rot)
         for k in members:
             speeds[k] = _lock_and_lift(k, rot, glob, root_all, rots, contacts)

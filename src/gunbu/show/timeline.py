@@ -210,6 +210,19 @@ class Timeline:
 
     def read(self, piece: np.ndarray, local: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """Rotations (M, J, 4) and roots (M, 3) at each (piece, local count), eq. (4) per frame."""
+        a, g, g1 = self._frames(piece, local)
+        q = lerp_rotations(self.rotations[g], self.rotations[g1], a)
+        root = (1.0 - a[:, None]) * self.root[g] + a[:, None] * self.root[g1]
+        return q, root
+
+    def read_root(self, piece: np.ndarray, local: np.ndarray) -> np.ndarray:
+        """The roots of :meth:`read` alone (the same numbers, without the rotations' work)."""
+        a, g, g1 = self._frames(piece, local)
+        root: np.ndarray = (1.0 - a[:, None]) * self.root[g] + a[:, None] * self.root[g1]
+        return root
+
+    def _frames(self, piece: np.ndarray, local: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """The weight of the later source frame and the two frames each (piece, local count) reads."""
         src = source_positions(self.pieces, piece, local)
         size = self.size[piece]
         p = np.clip(src, 0.0, size - 1)
@@ -217,9 +230,7 @@ class Timeline:
         a = p - j
         g = self.offset[piece] + j
         g1 = np.where(size > 1, g + 1, g)
-        q = lerp_rotations(self.rotations[g], self.rotations[g1], a)
-        root = (1.0 - a[:, None]) * self.root[g] + a[:, None] * self.root[g1]
-        return q, root
+        return a, g, g1
 
     def planted(self, piece: np.ndarray, local: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """The captured contact labels at the nearest source frame (M, 2), and where they are known (M,)."""
