@@ -97,11 +97,8 @@ def hook_copy(tl: Timeline, src: SectionDesign, dst: SectionDesign) -> int:
     offset = dst.start_count - src.start_count
     length = min(src.end_count - src.start_count, dst.end_count - dst.start_count)
     end = src.start_count + length
-    first = [
-        sl
-        for sl in tl.slots
-        if sl.role != "travel" and sl.start_count >= src.start_count and sl.end_count <= end
-    ]
+    begin = src.start_count
+    first = [sl for sl in tl.slots if sl.role != "travel" and sl.start_count >= begin and sl.end_count <= end]
     for sl in sorted(first, key=lambda x: (x.dancer, x.start_count)):
         s0, e0 = sl.start_count + offset, sl.end_count + offset
         if tl.free(sl.dancer, s0, e0):

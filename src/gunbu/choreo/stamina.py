@@ -34,13 +34,24 @@ def is_jump(m: MoveInfo) -> bool:
     return m.category == "jump" or m.travel_kind == "jump" or m.travel_family == "jump"
 
 
-def jump_counts(moves: list[tuple[str, int, int]], info: dict[str, MoveInfo], n_counts: int) -> np.ndarray:
-    """Per count, 1 where the dancer's move (name, start, end) jumps."""
+def jump_counts(
+    moves: list[tuple[str, int, int]],
+    info: dict[str, MoveInfo],
+    n_counts: int,
+    jumps: frozenset[str] | None = None,
+) -> np.ndarray:
+    """Per count, 1 where the dancer's move (name, start, end) jumps; ``jumps``: the names of
+    ``info`` that jump (:func:`jumping`) when known."""
     out = np.zeros(n_counts)
     for name, s, e in moves:
-        if name in info and is_jump(info[name]):
+        if (name in jumps) if jumps is not None else (name in info and is_jump(info[name])):
             out[s:e] = 1.0
     return out
+
+
+def jumping(info: dict[str, MoveInfo]) -> frozenset[str]:
+    """The names of the moves of ``info`` that jump or hop (:func:`is_jump`)."""
+    return frozenset(name for name, m in info.items() if is_jump(m))
 
 
 def window_share(mask: np.ndarray, window: int) -> np.ndarray:
@@ -71,6 +82,7 @@ class _Swapper:
         self, graph: MoveGraph, info: dict[str, MoveInfo], keep: tuple[tuple[int, int], ...] = ()
     ) -> None:
         self.graph, self.info, self.keep = graph, info, keep
+        self.jumps = jumping(info)
         self.cache: dict[tuple[str, ...], str | None] = {}
         ok = [
             i
@@ -287,6 +299,7 @@ def _jump_budget(
             [(tl.slots[i].move, tl.slots[i].start_count, tl.slots[i].end_count) for i in idx],
             info,
             tl.n_counts,
+            swapper.jumps,
         )
         share = window_share(mask, sr.window_counts)
         over = np.flatnonzero(share[start:] > limit)
@@ -297,7 +310,9 @@ def _jump_budget(
         options = [
             i
             for i in idx
-            if tl.slots[i].start_count < w1 and tl.slots[i].end_count > w0 and is_jump(info[tl.slots[i].move])
+            if tl.slots[i].start_count < w1
+            and tl.slots[i].end_count > w0
+            and tl.slots[i].move in swapper.jumps
         ]
         done = _calmer(
             tl,
