@@ -269,14 +269,28 @@ class _Reading:
         return root
 
 
-def _reading(plan: Plan, dancer: int, sources: Sources, frame_counts: np.ndarray) -> _Reading:
+def _reading(
+    plan: Plan,
+    dancer: int,
+    sources: Sources,
+    frame_counts: np.ndarray,
+    timelines: dict[tuple[tuple[int, int, int], ...], Timeline] | None = None,
+) -> _Reading:
+    """Dancer ``dancer``'s moves on the frames; ``timelines``: the timelines of the dancers read so
+    far, by their pieces, so dancers of one pose share one (their sources laid end to end once)."""
     pieces = pieces_of(plan, dancer, sources)
+    key = tuple((p.start_count, p.end_count, id(p.source)) for p in pieces)
+    timeline = timelines.get(key) if timelines is not None else None
+    if timeline is None:
+        timeline = Timeline(pieces)
+        if timelines is not None:
+            timelines[key] = timeline
     starts = np.array([p.start_count for p in pieces], dtype=float)
     ends = np.array([p.end_count for p in pieces], dtype=float)
     piece = np.clip(np.searchsorted(starts, frame_counts, side="right") - 1, 0, len(pieces) - 1)
     # Before the first count hold the first pose, after the last count the last one.
     local = np.clip(frame_counts - starts[piece], 0.0, ends[piece] - starts[piece])
-    return _Reading(Timeline(pieces), piece, local, starts, ends)
+    return _Reading(timeline, piece, local, starts, ends)
 
 
 def _marks(plan: Plan, dancer: int, reading: _Reading, base_xz: np.ndarray) -> np.ndarray:
@@ -334,7 +348,8 @@ def bake(plan: Plan, library: Library, fps: int = 30) -> BakedShow:
     base_xz = plan_positions(plan, frame_counts)  # (F, N, 2)
     sources = Sources(library, music.tempo_bpm, fps)
     n, shape = plan.n_dancers, (n_frames, SKELETON.n_joints, 4)
-    readings = [_reading(plan, k, sources, frame_counts) for k in range(n)]
+    timelines: dict[tuple[tuple[int, int, int], ...], Timeline] = {}
+    readings = [_reading(plan, k, sources, frame_counts, timelines) for k in range(n)]
     groups: dict[tuple[tuple[int, int, int], ...], list[int]] = {}
     for k, reading in enumerate(readings):
         groups.setdefault(_pose_key(reading), []).append(k)
