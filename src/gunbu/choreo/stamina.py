@@ -34,13 +34,24 @@ def is_jump(m: MoveInfo) -> bool:
     return m.category == "jump" or m.travel_kind == "jump" or m.travel_family == "jump"
 
 
-def jump_counts(moves: list[tuple[str, int, int]], info: dict[str, MoveInfo], n_counts: int) -> np.ndarray:
-    """Per count, 1 where the dancer's move (name, start, end) jumps."""
+def jump_counts(
+    moves: list[tuple[str, int, int]],
+    info: dict[str, MoveInfo],
+    n_counts: int,
+    jumps: frozenset[str] | None = None,
+) -> np.ndarray:
+    """Per count, 1 where the dancer's move (name, start, end) jumps; ``jumps``: the names of
+    ``info`` that jump (:func:`jumping`) when known."""
     out = np.zeros(n_counts)
     for name, s, e in moves:
-        if name in info and is_jump(info[name]):
+        if (name in jumps) if jumps is not None else (name in info and is_jump(info[name])):
             out[s:e] = 1.0
     return out
+
+
+def jumping(info: dict[str, MoveInfo]) -> frozenset[str]:
+    """The names of the moves of ``info`` that jump or hop (:func:`is_jump`)."""
+    return frozenset(name for name, m in info.items() if is_jump(m))
 
 
 def window_share(mask: np.ndarray, window: int) -> np.ndarray:
@@ -71,6 +82,7 @@ class _Swapper:
         self, graph: MoveGraph, info: dict[str, MoveInfo], keep: tuple[tuple[int, int], ...] = ()
     ) -> None:
         self.graph, self.info, self.keep = graph, info, keep
+        self.jumps = jumping(info)
         self.cache: dict[tuple[str, ...], str | None] = {}
         ok = [
             i
@@ -148,9 +160,12 @@ def keep_stamina(
     return decisions
 
 
-def hook_copies(tl: Timeline, i: int, hooks: Sequence[HookReturn]) -> list[int]:
+def hook_copies(
+    tl: Timeline, i: int, hooks: Sequence[HookReturn], own: Sequence[int] | None = None
+) -> list[int]:
     """Slot ``i`` and its copies in the hook it belongs to (the first time and every return dance the
-    same move at the same place in the hook): the slots of the same dancer and move at those counts."""
+    same move at the same place in the hook): the slots of the same dancer and move at those counts.
+    ``own``: the indices of that dancer's slots when known (:class:`_Neighbours`), else all are read."""
     s = tl.slots[i]
     src = next(
         (
@@ -171,9 +186,10 @@ def hook_copies(tl: Timeline, i: int, hooks: Sequence[HookReturn]) -> list[int]:
         return [i]
     first, at = src
     starts = {first + at} | {h.dst_start + at for h in hooks if h.src_start == first}
+    slots = tl.slots
     return [
         j
-        for j, o in enumerate(tl.slots)
+        for j, o in ((j, slots[j]) for j in (range(len(slots)) if own is None else sorted(own)))
         if o.dancer == s.dancer
         and o.move == s.move
         and o.start_count in starts
@@ -283,6 +299,7 @@ def _jump_budget(
             [(tl.slots[i].move, tl.slots[i].start_count, tl.slots[i].end_count) for i in idx],
             info,
             tl.n_counts,
+            swapper.jumps,
         )
         share = window_share(mask, sr.window_counts)
         over = np.flatnonzero(share[start:] > limit)
@@ -293,7 +310,9 @@ def _jump_budget(
         options = [
             i
             for i in idx
-            if tl.slots[i].start_count < w1 and tl.slots[i].end_count > w0 and is_jump(info[tl.slots[i].move])
+            if tl.slots[i].start_count < w1
+            and tl.slots[i].end_count > w0
+            and tl.slots[i].move in swapper.jumps
         ]
         done = _calmer(
             tl,
@@ -344,7 +363,7 @@ def _calmer(
         )
         if new is None:
             continue
-        copies = hook_copies(tl, i, hooks) if _is_hook(s, swapper.keep) else [i]
+        copies = hook_copies(tl, i, hooks, near.slots_of(s.dancer)) if _is_hook(s, swapper.keep) else [i]
         done = [
             _swap(tl, j, new, why + (" (with the hook's copies)" if len(copies) > 1 else "")) for j in copies
         ]
