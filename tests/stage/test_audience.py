@@ -75,3 +75,18 @@ def test_front_centre_is_the_most_downstage_place_on_the_centre_line() -> None:
 def test_an_even_group_has_a_front_centre_pair() -> None:
     p = np.array([[-0.9, 1.0], [0.9, 1.0], [-2.7, 0.0], [2.7, 0.0]])
     assert front_pair_places(p, STAGE) == (0, 1)
+
+
+def test_a_crowd_beyond_the_window_limit_is_left_as_drawn_and_a_group_is_opened_once() -> None:
+    """windows_opened: a crowd beyond [windows] max_dancers stays as drawn (its solve took minutes
+    for 64 dancers and a crowd hides anyway); a group's opening is solved once and kept."""
+    from gunbu.stage.audience import WINDOWS, hidden_mask, windows_opened
+
+    stage = Stage()
+    crowd = next(f for f in patterns(WINDOWS.max_dancers + 4, stage) if hidden_mask(f.positions, stage).any())
+    assert windows_opened(crowd, stage) is crowd
+    group = next(f for f in patterns(7, stage) if hidden_mask(f.positions, stage).any())
+    first = windows_opened(group, stage)
+    assert first is not None and first is not group
+    assert not hidden_mask(first.positions, stage).any()
+    assert windows_opened(group, stage) is first

@@ -24,7 +24,7 @@ from gunbu.stage.audience import (
     audience_ready,
     front_centre_places,
     hidden_mask,
-    open_windows,
+    windows_opened,
 )
 from gunbu.stage.timing import designed
 from gunbu.stage.transition import plan_pinned
@@ -49,7 +49,7 @@ def placed_in_depth(f: Formation, label: str, stage: Stage, rules: Rules) -> tup
         return f, ""
     where = "downstage" if dz > 0 else "upstage"
     fams = frozenset(f.families - {"fb_symmetric"})
-    g = open_windows(Formation(f"{f.name}~{where}", f.shape, p + np.array([0.0, dz]), fams), stage)
+    g = windows_opened(Formation(f"{f.name}~{where}", f.shape, p + np.array([0.0, dz]), fams), stage)
     if g is None:
         return f, ""
     return g, f"{abs(dz):.1f} m {where} for the {label} (rules [formation.audience.depth])"
@@ -92,7 +92,7 @@ def stepped_out(f: Formation, stage: Stage, step_m: float) -> tuple[Formation, l
         f"{f.name}~featured", f.shape, p, frozenset(f.families - {"fb_symmetric"})
     )
     # Nearer the house the featured dancers' shadows widen: the rows behind open their windows again.
-    g = open_windows(g, stage) if g is not None and hidden_mask(p, stage).any() else g
+    g = windows_opened(g, stage) if g is not None and hidden_mask(p, stage).any() else g
     if g is None or g.min_spacing_m() < stage.min_spacing_m - 1e-9 or hidden_mask(g.positions, stage).any():
         return None
     if set(front_centre_places(g.positions, stage)) != set(places):

@@ -142,19 +142,23 @@ def open_windows(f: Formation, stage: Stage | None = None) -> Formation | None:
 _OPENED: dict[tuple[str, bytes, frozenset[str], Stage], Formation | None] = {}
 
 
+def windows_opened(f: Formation, stage: Stage) -> Formation | None:
+    """:func:`open_windows` of ``f``, kept (every plan of a group size asks for the same ones); a crowd
+    beyond ``[windows] max_dancers`` as drawn (its solve takes minutes and a crowd hides anyway)."""
+    if f.n > WINDOWS.max_dancers:
+        return f
+    key = (f.name, np.asarray(f.positions, dtype=float).tobytes(), f.families, stage)
+    if key not in _OPENED:
+        _OPENED[key] = open_windows(f, stage)
+    return _OPENED[key]
+
+
 def audience_ready(pool: list[Formation], stage: Stage) -> list[Formation]:
     """The pool with every formation opened into windows (those the stage is too narrow for are
     dropped); crowds beyond ``[windows] max_dancers`` are left as drawn."""
     if not pool or pool[0].n > WINDOWS.max_dancers:
         return pool
-    out = []
-    for f in pool:
-        key = (f.name, np.asarray(f.positions, dtype=float).tobytes(), f.families, stage)
-        if key not in _OPENED:
-            _OPENED[key] = open_windows(f, stage)
-        g = _OPENED[key]
-        if g is not None:
-            out.append(g)
+    out = [g for g in (windows_opened(f, stage) for f in pool) if g is not None]
     return out or pool
 
 
