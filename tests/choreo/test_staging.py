@@ -164,3 +164,17 @@ def test_a_chorus_that_cannot_change_on_its_first_count_changes_later_in_it(test
     assert late and late[0].start_count % 8 == 0 and any(f.featured for f in late)
     assert late[0].formation.pattern != p.formations[1].formation.pattern  # a change, not a step out
     assert "downstage" in late[0].formation.name  # where the chorus stands (rules [formation.audience.depth])
+
+
+def test_a_crowd_beyond_the_window_limit_still_changes_formation() -> None:
+    """A crowd (more than [windows] max_dancers) stands as drawn, hidden dancers and all: the change
+    of formation is not refused for that (it was, so 24 or 64 dancers kept one formation all song)."""
+    from choreo_helpers import build_test_library, make_music
+
+    from gunbu.stage import Stage
+    from gunbu.stage.audience import WINDOWS
+
+    music = make_music(100, [("A", 32), ("chorus", 32), ("B", 32), ("chorus", 32)])
+    p = plan(music, 2 * WINDOWS.max_dancers, build_test_library(), Stage(width_m=16.0, depth_m=12.0), 0)
+    assert len(p.formations) > 1
+    assert all(int(t.transition.crossings) == 0 for t in p.transitions)

@@ -21,6 +21,7 @@ import numpy as np
 from gunbu.choreo.rules import Rules, WideRules
 from gunbu.stage import Formation, Stage, Transition, plan_transition
 from gunbu.stage.audience import (
+    WINDOWS,
     audience_ready,
     front_centre_places,
     hidden_mask,
@@ -56,11 +57,12 @@ def placed_in_depth(f: Formation, label: str, stage: Stage, rules: Rules) -> tup
 
 
 def acceptable(tr: Transition, stage: Stage) -> bool:
-    """Every guarantee of a change: no crossing paths, clearance, nobody hidden where the dancers arrive."""
+    """Every guarantee of a change: no crossing paths, clearance, nobody hidden where the dancers arrive
+    (up to ``[windows] max_dancers``: a crowd beyond it stands as drawn, as in :func:`audience_pool`)."""
     return (
         int(tr.crossings) == 0
         and float(tr.min_clearance_m) >= stage.min_clearance_m - 1e-9
-        and not hidden_mask(tr.end, stage).any()
+        and (len(tr.end) > WINDOWS.max_dancers or not hidden_mask(tr.end, stage).any())
     )
 
 
