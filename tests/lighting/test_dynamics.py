@@ -46,19 +46,16 @@ def test_the_chorus_is_lit_brighter_than_the_verse_by_a_fifth() -> None:
     )
 
 
-def test_only_the_loudest_choruses_are_the_peak_when_most_of_the_song_is_chorus():
-    # Four of five sections labelled chorus: only the loudest, up to peak_share of the song, get the
-    # full level; the quieter "choruses" are lit by their intensity like the rest.
-    from gunbu.lighting.dynamics import DYNAMICS, section_levels
+def _sections_song(labels: list[str], intensity: list[float], counts: int):  # noqa: ANN202
+    """A 120 BPM song of ``counts``-count sections with these labels, each at one intensity."""
     from gunbu.music.model import MusicAnalysis, Section
 
-    labels = ["A", "chorus", "chorus", "chorus", "chorus"]
-    inten = [0.5, 0.6, 0.9, 0.55, 0.65]
-    n, c = 40, 8
+    n = len(labels) * counts
     secs = tuple(
-        Section(lab, i * c * 0.5, (i + 1) * c * 0.5, i * c, (i + 1) * c) for i, lab in enumerate(labels)
+        Section(lab, i * counts * 0.5, (i + 1) * counts * 0.5, i * counts, (i + 1) * counts)
+        for i, lab in enumerate(labels)
     )
-    music = MusicAnalysis(
+    return MusicAnalysis(
         duration_s=n * 0.5,
         tempo_bpm=120.0,
         counts_s=tuple(i * 0.5 for i in range(n)),
@@ -67,8 +64,16 @@ def test_only_the_loudest_choruses_are_the_peak_when_most_of_the_song_is_chorus(
         sections=secs,
         accents=(),
         repetitions=(),
-        intensity=tuple(v for v in inten for _ in range(c)),
+        intensity=tuple(v for v in intensity for _ in range(counts)),
     )
+
+
+def test_only_the_loudest_choruses_are_the_peak_when_most_of_the_song_is_chorus():
+    # Four of five sections labelled chorus: only the loudest, up to peak_share of the song, get the
+    # full level; the quieter "choruses" are lit by their intensity like the rest.
+    from gunbu.lighting.dynamics import DYNAMICS, section_levels
+
+    music = _sections_song(["A", "chorus", "chorus", "chorus", "chorus"], [0.5, 0.6, 0.9, 0.55, 0.65], 8)
     level = section_levels(music)
     assert DYNAMICS.peak_share < 0.4
     assert level[2] == 1.0  # the loudest chorus
@@ -81,23 +86,9 @@ def test_a_chorus_whose_effect_leaves_spots_dark_still_outshines_the_verse():
     # cannot go above full, so the verse must come down to its level under what the chorus reached.
     from gunbu.lighting.cues import LightCue, LightTrack
     from gunbu.lighting.dynamics import apply_dynamics
-    from gunbu.music.model import MusicAnalysis, Section
 
-    c, labels, inten = 16, ["intro", "A", "chorus"], [0.2, 0.6, 0.9]
-    secs = tuple(
-        Section(lab, i * c * 0.5, (i + 1) * c * 0.5, i * c, (i + 1) * c) for i, lab in enumerate(labels)
-    )
-    music = MusicAnalysis(
-        duration_s=3 * c * 0.5,
-        tempo_bpm=120.0,
-        counts_s=tuple(i * 0.5 for i in range(3 * c)),
-        downbeats_s=(),
-        eights=(),
-        sections=secs,
-        accents=(),
-        repetitions=(),
-        intensity=tuple(v for v in inten for _ in range(c)),
-    )
+    c = 16
+    music = _sections_song(["intro", "A", "chorus"], [0.2, 0.6, 0.9], c)
 
     def cues(levels: tuple[float, float, float]) -> list[LightCue]:
         out = []
@@ -108,6 +99,6 @@ def test_a_chorus_whose_effect_leaves_spots_dark_still_outshines_the_verse():
 
     tracks = [LightTrack(k, np.zeros(3), 20.0, cues((0.3, 0.8, 1.0 if k < 5 else 0.0))) for k in range(10)]
     apply_dynamics(tracks, music)
-    sections = [(s.start_s, s.end_s, s.label) for s in secs]
+    sections = [(s.start_s, s.end_s, s.label) for s in music.sections]
     ratio = tracks_light_ratio(tracks, sections)
     assert ratio >= 1.0 / (1.0 - DYNAMICS.peak_gap) - 0.05

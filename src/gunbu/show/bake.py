@@ -176,6 +176,17 @@ def plan_positions(plan: Plan, counts: np.ndarray) -> np.ndarray:
 VELOCITY_COUNTS = 0.1
 
 
+def _joins(
+    piece: np.ndarray, starts: np.ndarray, ends: np.ndarray
+) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """The pieces that start a join in ``piece``, each frame's join index, the pieces before them, the
+    counts between the two poses that give a velocity, and the length of each piece before."""
+    joins, at = np.unique(piece, return_inverse=True)
+    prev = joins - 1
+    d = np.minimum(VELOCITY_COUNTS, 0.5 * (ends - starts))
+    return joins, at, prev, d, ends[prev] - starts[prev]
+
+
 def _inertialized(
     timeline: Timeline,
     piece: np.ndarray,
@@ -187,10 +198,7 @@ def _inertialized(
     root: np.ndarray,
 ) -> tuple[np.ndarray, np.ndarray]:
     """The join frames of ``piece`` eased out of the piece before by :func:`inertialize`."""
-    joins, at = np.unique(piece, return_inverse=True)
-    prev = joins - 1
-    d = np.minimum(VELOCITY_COUNTS, 0.5 * (ends - starts))
-    span = ends[prev] - starts[prev]
+    joins, at, prev, d, span = _joins(piece, starts, ends)
     q1, r1 = timeline.read(prev, span)
     q0, r0 = timeline.read(prev, span - d[prev])
     n0, s0 = timeline.read(joins, np.zeros(len(joins)))
@@ -212,10 +220,7 @@ def _inertialized_root(
     root: np.ndarray,
 ) -> np.ndarray:
     """The roots of :func:`_inertialized` alone (the same numbers)."""
-    joins, at = np.unique(piece, return_inverse=True)
-    prev = joins - 1
-    d = np.minimum(VELOCITY_COUNTS, 0.5 * (ends - starts))
-    span = ends[prev] - starts[prev]
+    joins, at, prev, d, span = _joins(piece, starts, ends)
     r1 = timeline.read_root(prev, span)
     r0 = timeline.read_root(prev, span - d[prev])
     s0 = timeline.read_root(joins, np.zeros(len(joins)))
