@@ -21,10 +21,10 @@ import numpy as np
 from gunbu.choreo.rules import Rules, WideRules
 from gunbu.stage import Formation, Stage, Transition, plan_transition
 from gunbu.stage.audience import (
-    WINDOWS,
     audience_ready,
     front_centre_places,
     hidden_mask,
+    seen_whole,
     windows_opened,
 )
 from gunbu.stage.timing import designed
@@ -62,7 +62,7 @@ def acceptable(tr: Transition, stage: Stage) -> bool:
     return (
         int(tr.crossings) == 0
         and float(tr.min_clearance_m) >= stage.min_clearance_m - 1e-9
-        and (len(tr.end) > WINDOWS.max_dancers or not hidden_mask(tr.end, stage).any())
+        and (not seen_whole(len(tr.end)) or not hidden_mask(tr.end, stage).any())
     )
 
 

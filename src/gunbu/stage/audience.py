@@ -142,10 +142,16 @@ def open_windows(f: Formation, stage: Stage | None = None) -> Formation | None:
 _OPENED: dict[tuple[str, bytes, frozenset[str], Stage], Formation | None] = {}
 
 
+def seen_whole(n: int) -> bool:
+    """Whether a group of ``n`` must have nobody hidden (up to ``[windows] max_dancers``); a crowd
+    beyond it stands as drawn (its window solve takes minutes and a crowd hides anyway)."""
+    return n <= WINDOWS.max_dancers
+
+
 def windows_opened(f: Formation, stage: Stage) -> Formation | None:
     """:func:`open_windows` of ``f``, kept (every plan of a group size asks for the same ones); a crowd
     beyond ``[windows] max_dancers`` as drawn (its solve takes minutes and a crowd hides anyway)."""
-    if f.n > WINDOWS.max_dancers:
+    if not seen_whole(f.n):
         return f
     key = (f.name, np.asarray(f.positions, dtype=float).tobytes(), f.families, stage)
     if key not in _OPENED:
@@ -156,7 +162,7 @@ def windows_opened(f: Formation, stage: Stage) -> Formation | None:
 def audience_ready(pool: list[Formation], stage: Stage) -> list[Formation]:
     """The pool with every formation opened into windows (those the stage is too narrow for are
     dropped); crowds beyond ``[windows] max_dancers`` are left as drawn."""
-    if not pool or pool[0].n > WINDOWS.max_dancers:
+    if not pool or not seen_whole(pool[0].n):
         return pool
     out = [g for g in (windows_opened(f, stage) for f in pool) if g is not None]
     return out or pool
