@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from dataclasses import replace
+
 import numpy as np
 import pytest
 from choreo_helpers import _still_clip, build_test_library, make_music
@@ -34,13 +36,26 @@ def test_tempo_folds_into_the_dancers_range():
     assert fold_tempo(120.0) == 120.0
 
 
-def test_auto_style_follows_tempo_and_intensity():
+def test_auto_style_follows_tempo_and_drive() -> None:
     rules = default_rules()
-    fast_loud = [g for g, _, _ in rank_genres(128.0, 0.8, rules)][:2]
-    slow_calm = [g for g, _, _ in rank_genres(80.0, 0.2, rules)][:2]
-    assert "house" in fast_loud
-    assert "ballet-jazz" in slow_calm and "house" not in slow_calm
+    fast_driving = [g for g, _, _ in rank_genres(128.0, 1.0, rules)][:2]
+    ballad = [g for g, _, _ in rank_genres(80.0, 0.0, rules)][:2]
+    assert "house" in fast_driving
+    # A piano ballad (no drums) is danced lyrically, never krumped, whatever its loudness.
+    assert set(ballad) == {"ballet-jazz", "street-jazz"}
+    assert [g for g, _, _ in rank_genres(80.0, 1.0, rules)][0] == "krump"
     assert "break" not in [g for g, _, _ in rank_genres(110.0, 0.9, rules)]  # floor work only when asked
+    # Drive not known (a show written before it existed): the tempo alone ranks.
+    unknown = rank_genres(128.0, None, rules)
+    assert all(miss == 0.0 for g, _, miss in unknown if g in ("house", "waack", "lock", "pop"))
+
+
+def test_auto_style_says_the_drive() -> None:
+    lib = _genre_library()
+    for drive, word in ((0.9, "drums on 90% of the counts"), (None, "drive not known")):
+        music = replace(make_music(120, [("verse", 32)], intensity=0.5), drive=drive)
+        genres, decision = choose_style(music, "auto", lib, default_rules())
+        assert decision is not None and word in decision.reason and genres
 
 
 def _genre_library() -> Library:

@@ -61,3 +61,17 @@ def test_intensity_is_higher_where_the_music_is_louder_and_busier(write_midi: Ca
     x = np.array(m.intensity)
     assert len(x) == m.n_counts and x.min() >= 0 and x.max() <= 1
     assert x[36:60].mean() > x[4:28].mean() + 0.3
+
+
+def test_the_drive_is_the_share_of_counts_a_drum_kit_plays(write_midi: Callable[..., Path]) -> None:
+    # Loud piano chords alone: intensity reaches 1 (it is the song's own scale), the drive is 0.
+    ballad = analyze(write_midi("ballad.mid", [chords(64, vel=110)]))
+    assert max(ballad.intensity) > 0.9 and ballad.drive == 0.0
+    # The same chords with a groove entering half-way: drums on about half of the counts.
+    half = analyze(write_midi("half.mid", [chords(64, vel=110), drum_groove(32, start=32)]))
+    assert half.drive is not None and 0.4 <= half.drive <= 0.6
+    # A shaker or a crash alone does not keep a beat: not counted.
+    perc = Track("Perc", 9)
+    for b in range(0, 64, 4):
+        perc.add(b, 0.25, 49, 100)
+    assert analyze(write_midi("perc.mid", [chords(64), perc])).drive == 0.0

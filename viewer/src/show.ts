@@ -20,6 +20,7 @@ export interface Music {
   accents: Accent[];
   repetitions?: Repetition[];
   intensity?: number[];
+  drive?: number;
 }
 
 export interface Dancer { id: number; label: string; color: string; node: string; bvh?: string; name?: string }

@@ -171,7 +171,7 @@ class FillRules:
 @dataclass(frozen=True)
 class GenreFit:
     tempo_bpm: tuple[float, float]
-    intensity: tuple[float, float]
+    drive: tuple[float, float]
 
 
 @dataclass(frozen=True)

@@ -1,15 +1,14 @@
 """Which genres of the captured library a show dances (issue 19: ``--style``), Gunbu's addition to
 METHOD §3.1 step 2: the key motions and the fill (§3.6) draw from the chosen genres' moves only.
 
-``--style auto`` reads the song: its tempo (folded into the AIST++ music's 60–140 BPM) and its mean
-intensity against each genre's ranges in ``rules.toml`` ``[style]``; the best-fitting genres are
+``--style auto`` reads the song: its tempo (folded into the AIST++ music's 60–140 BPM) and its drive
+(:mod:`gunbu.music.drive`, the share of counts a drum kit plays) against each genre's ranges in
+``rules.toml`` ``[style]``; the best-fitting genres are
 danced and ``--explain`` says why. Floor work (moves of level ``floor``) only where a floor genre
 (break) is asked for by name: a group on a stage does not go to the floor unasked.
 """
 
 from __future__ import annotations
-
-import numpy as np
 
 from gunbu.choreo.model import Decision
 from gunbu.choreo.rules import Rules
@@ -36,12 +35,13 @@ def _miss(value: float, lo_hi: tuple[float, float]) -> float:
     return (lo - value if value < lo else value - hi) / max(hi - lo, 1e-6)
 
 
-def rank_genres(tempo_bpm: float, intensity: float, rules: Rules) -> list[tuple[str, int, float]]:
-    """The auto pool's genres best first: (genre, ranges that fit, how far the others miss)."""
+def rank_genres(tempo_bpm: float, drive: float | None, rules: Rules) -> list[tuple[str, int, float]]:
+    """The auto pool's genres best first: (genre, ranges that fit, how far the others miss); a drive
+    of None (not known) ranks by the tempo alone."""
     out = []
     for g in rules.style.auto_pool:
         fit = rules.style.genres[g]
-        misses = (_miss(tempo_bpm, fit.tempo_bpm), _miss(intensity, fit.intensity))
+        misses = (_miss(tempo_bpm, fit.tempo_bpm), 0.0 if drive is None else _miss(drive, fit.drive))
         out.append((g, sum(m == 0.0 for m in misses), float(sum(misses))))
     out.sort(key=lambda x: (-x[1], x[2], x[0]))
     return out
@@ -62,13 +62,16 @@ def choose_style(
             raise InputError(f"--style {missing[0]}: the move library has no {missing[0]} moves")
         return asked, Decision(0, end, "style", f"style {', '.join(asked)}: asked for with --style")
     tempo = fold_tempo(music.tempo_bpm)
-    intensity = float(np.mean(music.intensity)) if len(music.intensity) else 0.5
-    ranked = [r for r in rank_genres(tempo, intensity, rules) if r[0] in have]
+    ranked = [r for r in rank_genres(tempo, music.drive, rules) if r[0] in have]
     chosen = tuple(sorted(g for g, _, _ in ranked[: max(1, rules.style.auto_genres)]))
+    drive = (
+        "drive not known, tempo alone"
+        if music.drive is None
+        else f"drums on {music.drive:.0%} of the counts (drive {music.drive:.2f})"
+    )
     why = (
         f"style auto: {', '.join(chosen)} (tempo {music.tempo_bpm:.0f} BPM, counted as {tempo:.0f}; "
-        f"mean intensity {intensity:.2f}; the genres whose tempo and intensity ranges fit best, "
-        "rules.toml [style])"
+        f"{drive}; the genres whose tempo and drive ranges fit best, rules.toml [style])"
     )
     return chosen, Decision(0, end, "style", why)
 

@@ -10,6 +10,7 @@ import numpy as np
 from gunbu.formats import is_audio
 from gunbu.music.accents import find_accents
 from gunbu.music.bounds import eight_starts, sections_from_bounds
+from gunbu.music.drive import midi_drive
 from gunbu.music.features import (
     CountFeatures,
     MelodyNotes,
@@ -198,6 +199,7 @@ def analyze(path: str | Path) -> MusicAnalysis:
         intensity=tuple(float(x) for x in energy),
         title=song_title(score.track_names, p),
         source=p.name,
+        drive=midi_drive(f),
         extra={"warnings": list(score.warnings), "beats_per_count": grid.level},
     )
 

@@ -65,6 +65,10 @@ class MusicAnalysis:
     intensity: tuple[float, ...]
     title: str = ""
     source: str = ""
+    # The song's drive, 0..1, comparable across songs (gunbu.music.drive): the share of counts a drum
+    # kit plays; None where it is not known (shows written before it existed). ``intensity`` is relative
+    # to the song's own loudest moment, so it cannot tell a piano ballad from a dance track.
+    drive: float | None = None
     extra: dict[str, Any] = field(default_factory=dict, compare=False, hash=False)
 
     @property
@@ -141,6 +145,7 @@ class MusicAnalysis:
                 for r in self.repetitions
             ],
             "intensity": list(self.intensity),
+            **({} if self.drive is None else {"drive": self.drive}),
         }
 
     @classmethod
@@ -179,4 +184,5 @@ class MusicAnalysis:
             intensity=tuple(float(x) for x in d["intensity"]),
             title=d.get("title", ""),
             source=d.get("source", ""),
+            drive=None if d.get("drive") is None else float(d["drive"]),
         )
