@@ -177,3 +177,33 @@ def test_the_recording_path_does_not_load_librosas_beat_module(click_wav: Path) 
         [sys.executable, "-c", code, str(click_wav)], capture_output=True, text=True, check=True
     )
     assert out.stdout.strip().splitlines()[-1] == "False"
+
+
+def _tones_and_hats(seconds: float, hats: bool) -> np.ndarray:
+    """A piano-like chord struck on every beat (decaying harmonics up to 2 kHz), with or without a
+    hi-hat (high-passed noise) on every beat."""
+    rng = np.random.default_rng(2)
+    y = np.zeros(int(seconds * SR), np.float32)
+    t = np.arange(int(0.5 * SR)) / SR
+    tone = sum(np.sin(2 * np.pi * f * t) / (1 + k) for k, f in enumerate((262, 330, 392, 524, 784, 1568)))
+    tone = tone * np.exp(-t * 5)
+    hat = np.diff(rng.normal(0, 1, int(0.05 * SR)), n=2, prepend=[0.0, 0.0]) * np.exp(
+        -np.arange(int(0.05 * SR)) / SR * 60
+    )
+    beat = 60.0 / BPM
+    for k in range(int(seconds / beat) - 1):
+        i = int((0.5 + k * beat) * SR)
+        y[i : i + len(tone)] += 0.3 * tone
+        if hats:
+            y[i : i + len(hat)] += 0.15 * hat
+    return y
+
+
+def test_the_drive_of_a_recording_hears_the_drum_kit(tmp_path: Path) -> None:
+    drives = {}
+    for hats in (False, True):
+        p = tmp_path / f"hats{hats}.wav"
+        sf.write(p, _tones_and_hats(20.0, hats), SR)
+        drives[hats] = analyze(p).drive
+    assert drives[False] is not None and drives[False] < 0.3  # chords alone: no drum kit
+    assert drives[True] is not None and drives[True] > 0.8  # a hi-hat on every count

@@ -23,6 +23,7 @@ from gunbu.limits import MAX_SONG_S, check_samples, native_stderr_silenced, reco
 from gunbu.music.audio_events import audio_accents, audio_repetitions
 from gunbu.music.audio_structure import recording_sections
 from gunbu.music.bounds import eight_starts, sections_from_bounds
+from gunbu.music.drive import recording_drive
 from gunbu.music.grid import track_beats
 from gunbu.music.model import Accent, Eight, MusicAnalysis, Section
 from gunbu.music.params import PARAMS
@@ -127,6 +128,7 @@ class AudioFrames:
     chroma: np.ndarray  # (12, F)
     mfcc: np.ndarray  # (13, F)
     times_s: np.ndarray  # (F,)
+    flux: np.ndarray  # (F,) spectral flux of the whole spectrum (the drive's yardstick)
 
 
 def frame_features(rec: Recording) -> AudioFrames:
@@ -150,7 +152,16 @@ def frame_features(rec: Recording) -> AudioFrames:
     mfcc = librosa.feature.mfcc(S=log_mel, n_mfcc=13)
     n = min(len(onset_env), stft.shape[1])
     times = librosa.frames_to_time(np.arange(n), sr=sr, hop_length=HOP)
-    return AudioFrames(onset_env[:n], high_flux[:n], low_flux[:n], rms[:n], chroma[:, :n], mfcc[:, :n], times)
+    return AudioFrames(
+        onset_env[:n],
+        high_flux[:n],
+        low_flux[:n],
+        rms[:n],
+        chroma[:, :n],
+        mfcc[:, :n],
+        times,
+        flux.sum(axis=0)[:n],
+    )
 
 
 def dance_tempo(onset_env: np.ndarray) -> float:
@@ -342,6 +353,9 @@ def analyze_frames(
         intensity=tuple(float(x) for x in energy),
         title=title,
         source=source,
+        drive=recording_drive(
+            sync(frames.high_flux[None, :], t, counts)[0], sync(frames.flux[None, :], t, counts)[0]
+        ),
         extra={"front_end": "audio"},
     )
 
