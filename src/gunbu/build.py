@@ -16,7 +16,7 @@ from gunbu.edits import read_edits
 from gunbu.export import (
     MidiRender,
     recording_for_viewer,
-    write_dancer_bvh,
+    write_dancer_bvhs,
     write_glb,
     write_viewer,
 )
@@ -240,8 +240,8 @@ def _write_scene(
     files["scene"] = "scene.glb"
     dancers = folder / "dancers"
     dancers.mkdir(exist_ok=True)  # the count sheets may be drawn into it already
+    write_dancer_bvhs(baked, [dancers / f"{k + 1:02d}.bvh" for k in range(plan.n_dancers)])
     for k in range(plan.n_dancers):
-        write_dancer_bvh(baked, k, dancers / f"{k + 1:02d}.bvh")
         if "mmd" in exports:
             write_dancer_vmd(baked, k, dancers / f"{k + 1:02d}.vmd")
         if "vrma" in exports:

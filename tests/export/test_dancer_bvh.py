@@ -10,7 +10,7 @@ from export_helpers import baked_from_arrays
 from scipy.spatial.transform import Rotation
 
 from gunbu.errors import InputError
-from gunbu.export import write_dancer_bvh
+from gunbu.export import write_dancer_bvh, write_dancer_bvhs
 from gunbu.motion import SKELETON
 from gunbu.motion.bvh import local_rotations, read_bvh
 
@@ -61,3 +61,22 @@ def test_three_js_bvh_loader_opens_a_dancer_file(tmp_path: Path) -> None:
     assert info["bones"][0] == "hips"
     assert set(SKELETON.joint_names) <= set(info["bones"])
     assert info["duration"] == pytest.approx(baked.times_s[-1], abs=1e-3)
+
+
+def test_dancers_of_one_pose_are_written_as_one_at_a_time(tmp_path: Path) -> None:
+    import dataclasses
+
+    baked = baked_from_arrays(4, seconds=2.0)
+    rot = baked.rotations.copy()
+    rot[2] = rot[0]  # dancer 2 dances dancer 0's pose, but for its own legs
+    knee = SKELETON.index("rightLowerLeg")
+    rot[2, :, knee] = Rotation.from_euler(
+        "x", np.linspace(0, 40, baked.n_frames)[:, None], degrees=True
+    ).as_quat()
+    baked = dataclasses.replace(baked, rotations=rot, pose_of=np.array([0, 1, 0, 3]))
+    paths = write_dancer_bvhs(baked, [tmp_path / f"all_{k}.bvh" for k in range(4)])
+    for k, path in enumerate(paths):
+        alone = write_dancer_bvh(baked, k, tmp_path / f"one_{k}.bvh")
+        assert path.read_bytes() == alone.read_bytes()
+    with pytest.raises(InputError, match="3 BVH paths"):
+        write_dancer_bvhs(baked, paths[:3])

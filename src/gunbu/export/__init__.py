@@ -13,7 +13,7 @@ from gunbu.lazy import lazy_getattr
 
 if TYPE_CHECKING:
     from gunbu.export.audio import MidiRender, recording_for_viewer, render_audio
-    from gunbu.export.dancer_bvh import write_dancer_bvh
+    from gunbu.export.dancer_bvh import write_dancer_bvh, write_dancer_bvhs
     from gunbu.export.folder import write_show_folder
     from gunbu.export.glb import write_glb
     from gunbu.export.sheet import write_formation_sheet
@@ -24,6 +24,7 @@ _WHERE = {
     "recording_for_viewer": "audio",
     "render_audio": "audio",
     "write_dancer_bvh": "dancer_bvh",
+    "write_dancer_bvhs": "dancer_bvh",
     "write_formation_sheet": "sheet",
     "write_glb": "glb",
     "write_show_folder": "folder",
@@ -35,6 +36,7 @@ __all__ = [
     "recording_for_viewer",
     "render_audio",
     "write_dancer_bvh",
+    "write_dancer_bvhs",
     "write_formation_sheet",
     "write_glb",
     "write_show_folder",

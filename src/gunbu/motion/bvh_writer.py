@@ -55,8 +55,10 @@ def format_numbers(values: np.ndarray, decimals: int) -> bytes:
     dropped, one space between values, one newline after each row (``12.3 -0.05 0 100``).
 
     The same numbers as ``f"{v:.{decimals}f}"`` up to the rounding of exact ties and without "-0",
-    built with array operations: a show's seven BVH files hold millions of values, and formatting
-    them one by one in Python was most of the writer's time.
+    built with array operations: a show's BVH files hold millions of values, and formatting them
+    one by one in Python was most of the writer's time. Values under ``_TABLE_LIMIT`` in the last
+    decimal (a dance's centimetres and degrees at 2 decimals) are looked up whole in a table of
+    their texts (issue 17: 64 dancers over 20 minutes are 150 million values).
     """
     v = np.asarray(values, dtype=float)
     if v.ndim != 2:
@@ -69,6 +71,8 @@ def format_numbers(values: np.ndarray, decimals: int) -> bytes:
     negative = scaled < 0
     np.abs(scaled, out=scaled)
     top = float(scaled.max())
+    if top < _TABLE_LIMIT and decimals <= _TABLE_DECIMALS:
+        return _by_table(scaled, negative, n_cols, decimals)
     if top >= 2.0**62:  # beyond int64: the slow path (never for a dance, whose values are cm and degrees)
 
         def one(x: float) -> str:
@@ -78,7 +82,19 @@ def format_numbers(values: np.ndarray, decimals: int) -> bytes:
 
         return "".join(" ".join(map(one, row)) + "\n" for row in v.tolist()).encode("ascii")
     mag = scaled.astype(np.int32 if top < 2.0**31 else np.int64)
-    n_digits = max(len(str(int(top))), decimals + 1)  # at least one digit before the point
+    chars, first, last = _texts(mag, negative, decimals, len(str(int(top))))
+    chars.reshape(n_rows, n_cols, -1)[:, -1, -1] = ord("\n")
+    value = chars[_kept_columns(first, last, chars.shape[1])].tobytes()
+    return value
+
+
+def _texts(
+    mag: np.ndarray, negative: np.ndarray, decimals: int, n_top: int
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Every value's text right-aligned in a row of characters, a space after it: the rows
+    (N, width), the first column of each text and its last (trailing zeros dropped). ``mag`` are
+    the magnitudes in the last decimal, ``n_top`` the digits of the largest."""
+    n_digits = max(n_top, decimals + 1)  # at least one digit before the point
     point = 1 if decimals > 0 else 0
     width = 1 + n_digits + point + 1  # sign, digits, point, separator
     # Each value right-aligned in a row of ``width`` characters; ``first`` is its first column.
@@ -100,7 +116,6 @@ def format_numbers(values: np.ndarray, decimals: int) -> bytes:
         chars[:, 1 + n_int] = ord(".")
         chars[:, 2 + n_int : width - 1] = digits[:, n_int:]
     chars[:, -1] = ord(" ")
-    chars.reshape(n_rows, n_cols, width)[:, -1, -1] = ord("\n")
     first = np.int8(width - 2 - point) - extra - negative
     signed = np.flatnonzero(negative)
     chars[signed, first[signed]] = ord("-")
@@ -112,7 +127,45 @@ def format_numbers(values: np.ndarray, decimals: int) -> bytes:
             zero &= chars[:, width - 1 - k] == ord("0")
             trailing += zero
         last -= trailing + zero  # an all-zero fraction loses its point too
-    value = chars[_kept_columns(first, last, width)].tobytes()
+    return chars, first, last
+
+
+# The table of :func:`format_numbers`: magnitudes below this in the last decimal, for up to this many
+# decimals, are texts of at most 6 characters (``999.99``), so a sign, the text and the separator fit
+# in one 8-byte word.
+_TABLE_LIMIT = 100_000
+_TABLE_DECIMALS = 4
+_TABLES: dict[int, np.ndarray] = {}
+
+
+def _table(decimals: int) -> np.ndarray:
+    """Every text of :func:`format_numbers` under ``_TABLE_LIMIT`` as one 8-byte word: NUL bytes,
+    then the text and a space (the positive values, then the negative)."""
+    if decimals not in _TABLES:
+        mag = np.tile(np.arange(_TABLE_LIMIT, dtype=np.int32), 2)
+        negative = np.repeat([False, True], _TABLE_LIMIT)
+        negative[_TABLE_LIMIT] = False  # a value is negative only when it is not zero
+        chars, first, last = _texts(mag, negative, decimals, len(str(_TABLE_LIMIT - 1)))
+        width = chars.shape[1]
+        shift = (6 - last).astype(np.intp)  # moves each text's end to column 6, before the space
+        words = np.zeros((len(mag), 8), dtype=np.uint8)
+        words[:, 7] = ord(" ")
+        rows = np.arange(len(mag))
+        for col in range(width - 1):
+            on = (col >= first) & (col <= last)
+            words[rows[on], col + shift[on]] = chars[on, col]
+        _TABLES[decimals] = words.view(np.uint64)[:, 0].copy()
+    return _TABLES[decimals]
+
+
+def _by_table(scaled: np.ndarray, negative: np.ndarray, n_cols: int, decimals: int) -> bytes:
+    """:func:`format_numbers` of magnitudes ``scaled`` (all under ``_TABLE_LIMIT``): each value's word
+    looked up, the row ends made newlines, the NUL bytes before each text left out."""
+    code = scaled.astype(np.intp)
+    code += negative * _TABLE_LIMIT
+    out = _table(decimals)[code]
+    out.view(np.uint8).reshape(-1, n_cols, 8)[:, -1, 7] = ord("\n")
+    value: bytes = out.tobytes().translate(None, b"\0")
     return value
 
 
@@ -182,9 +235,12 @@ def _bvh_bytes(
     fps: float,
     decimals: int,
     end_sites_m: Mapping[str, Sequence[float]] = END_SITES_M,
+    euler: np.ndarray | None = None,
 ) -> bytes:
     root_pos = np.asarray(root_pos, dtype=float)
-    rotations = np.asarray(rotations, dtype=float)
+    rotations = np.asarray(rotations)
+    if not np.issubdtype(rotations.dtype, np.floating):
+        rotations = rotations.astype(float)
     n_joints = len(skeleton.joint_names)
     if root_pos.ndim != 2 or root_pos.shape[1] != 3 or rotations.shape != (root_pos.shape[0], n_joints, 4):
         raise InputError(
@@ -238,14 +294,26 @@ def _bvh_bytes(
         lines.append("\t" * depth[done] + "}")
 
     n_frames = root_pos.shape[0]
+    if euler is None:
+        euler = euler_degrees(rotations)
+    elif euler.shape != (n_frames, n_joints, 3):
+        raise InputError(f"write_bvh: Euler angles of shape {euler.shape} for {rotations.shape} rotations")
+    ordered = euler if order == list(range(n_joints)) else euler[:, order]
+    values = np.concatenate([root_pos * CM_PER_M, ordered.reshape(n_frames, -1)], axis=1)
+    lines += ["MOTION", f"Frames: {n_frames}", f"Frame Time: {1.0 / fps:.7f}"]
+    return ("\n".join(lines) + "\n").encode("ascii") + format_numbers(values, int(decimals))
+
+
+def euler_degrees(rotations: np.ndarray) -> np.ndarray:
+    """The BVH channels' angles (..., 3), degrees in ``WRITE_ROTATION_ORDER``, of xyzw quaternions
+    (..., 4): each quaternion's on its own, so a part of a motion gives the same numbers as the whole."""
+    q = np.asarray(rotations, dtype=float)
     with warnings.catch_warnings():
         # Gimbal lock only means the Euler split is not unique; the composed rotation is still exact.
         warnings.simplefilter("ignore", UserWarning)
-        ordered = rotations if order == list(range(n_joints)) else rotations[:, order]
-        euler = Rotation.from_quat(ordered.reshape(-1, 4)).as_euler(WRITE_ROTATION_ORDER, degrees=True)
-    values = np.concatenate([root_pos * CM_PER_M, euler.reshape(n_frames, -1)], axis=1)
-    lines += ["MOTION", f"Frames: {n_frames}", f"Frame Time: {1.0 / fps:.7f}"]
-    return ("\n".join(lines) + "\n").encode("ascii") + format_numbers(values, int(decimals))
+        euler = Rotation.from_quat(q.reshape(-1, 4)).as_euler(WRITE_ROTATION_ORDER, degrees=True)
+    value: np.ndarray = euler.reshape(*q.shape[:-1], 3)
+    return value
 
 
 def write_bvh(
@@ -255,15 +323,18 @@ def write_bvh(
     rotations: np.ndarray,
     fps: float,
     decimals: int = 6,
+    euler: np.ndarray | None = None,
 ) -> Path:
     """Write a motion on ``skeleton`` as BVH: centimetres, y up, root ``hips``, frame time ``1/fps``.
 
     ``root_pos`` (T, 3) metres, ``rotations`` (T, J, 4) local xyzw; MOTION values with at most
     ``decimals`` decimals (2 is a hundredth of a centimetre and of a degree, plenty for dance). Written
     to a temporary file and moved into place, so a failed write never leaves half a file.
+    ``euler``: the rotations' :func:`euler_degrees` (T, J, 3) when already known (dancers sharing
+    joints compute them once).
     """
     path = Path(path)
-    data = _bvh_bytes(skeleton, root_pos, rotations, fps, decimals)
+    data = _bvh_bytes(skeleton, root_pos, rotations, fps, decimals, euler=euler)
     tmp = path.with_name(f".{path.name}.tmp{os.getpid()}")
     try:
         tmp.write_bytes(data)
