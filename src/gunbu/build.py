@@ -16,11 +16,11 @@ from gunbu.edits import read_edits
 from gunbu.export import (
     MidiRender,
     recording_for_viewer,
-    write_dancer_bvhs,
     write_glb,
     write_viewer,
 )
 from gunbu.export.audio import start_render
+from gunbu.export.dancer_bvh import BackgroundBvhs
 from gunbu.export.sheet_file import write_sheets
 from gunbu.export.vmd import write_camera_vmd, write_dancer_vmd, write_mmd_readme
 from gunbu.export.vrma import write_vrma
@@ -236,11 +236,12 @@ def _write_scene(
     files: dict[str, str],
     exports: tuple[str, ...] = (),
 ) -> None:
-    write_glb(baked, plan, lights, folder / "scene.glb")
-    files["scene"] = "scene.glb"
     dancers = folder / "dancers"
     dancers.mkdir(exist_ok=True)  # the count sheets may be drawn into it already
-    write_dancer_bvhs(baked, [dancers / f"{k + 1:02d}.bvh" for k in range(plan.n_dancers)])
+    # The BVH files are written by a second process while this one writes scene.glb (issue 17).
+    with BackgroundBvhs(baked, [dancers / f"{k + 1:02d}.bvh" for k in range(plan.n_dancers)]):
+        write_glb(baked, plan, lights, folder / "scene.glb")
+    files["scene"] = "scene.glb"
     for k in range(plan.n_dancers):
         if "mmd" in exports:
             write_dancer_vmd(baked, k, dancers / f"{k + 1:02d}.vmd")

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import sys
 from pathlib import Path
 
 import numpy as np
@@ -11,6 +12,7 @@ from scipy.spatial.transform import Rotation
 
 from gunbu.errors import InputError
 from gunbu.export import write_dancer_bvh, write_dancer_bvhs
+from gunbu.export.dancer_bvh import BackgroundBvhs
 from gunbu.motion import SKELETON
 from gunbu.motion.bvh import local_rotations, read_bvh
 
@@ -80,3 +82,31 @@ def test_dancers_of_one_pose_are_written_as_one_at_a_time(tmp_path: Path) -> Non
         assert path.read_bytes() == alone.read_bytes()
     with pytest.raises(InputError, match="3 BVH paths"):
         write_dancer_bvhs(baked, paths[:3])
+
+
+def test_the_files_written_by_a_second_process_are_the_same(tmp_path: Path) -> None:
+    baked = baked_from_arrays(3, seconds=2.0)
+    here = write_dancer_bvhs(baked, [tmp_path / f"here_{k}.bvh" for k in range(3)])
+    there = [tmp_path / f"there_{k}.bvh" for k in range(3)]
+    with BackgroundBvhs(baked, there) as job:
+        assert sys.platform != "linux" or job.pid > 0  # a second process on Linux (no other threads)
+    assert [p.read_bytes() for p in there] == [p.read_bytes() for p in here]
+
+
+def test_a_second_process_that_cannot_write_says_why(tmp_path: Path) -> None:
+    missing = tmp_path / "no such folder"
+    with pytest.raises(InputError, match="cannot write the BVH file"):
+        with BackgroundBvhs(baked_from_arrays(2), [missing / "01.bvh", missing / "02.bvh"]):
+            pass
+
+
+def test_work_failing_beside_the_second_process_stops_it(tmp_path: Path) -> None:
+    import os
+
+    job = BackgroundBvhs(baked_from_arrays(2, seconds=60.0), [tmp_path / "01.bvh", tmp_path / "02.bvh"])
+    with pytest.raises(RuntimeError, match="scene"):
+        with job:
+            raise RuntimeError("the scene failed")
+    if job.pid:  # stopped and waited for: no child of that number is left
+        with pytest.raises(ChildProcessError):
+            os.waitpid(job.pid, os.WNOHANG)
