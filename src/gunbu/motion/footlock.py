@@ -18,7 +18,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from gunbu.motion.ik import LEGS, limit_hips_height, soles_of, solve_legs
+from gunbu.motion import quat
+from gunbu.motion.ik import LEGS, limit_hips_height, soles_of, solve_leg
 from gunbu.motion.skeleton import Skeleton
 
 # A sole this close to the floor is planted when a move carries no contact labels.
@@ -256,7 +257,11 @@ def lock_feet(
     for side in (0, 1):  # each leg where its own foot is held (the other leg stays as danced)
         g = np.flatnonzero(weights[:, side] > 0)
         if len(g):
-            new_rot[g] = solve_legs(
-                skeleton, new_root[g], new_rot[g], targets[g], [ft[g] for ft in feet], poles[g], (side,)
+            # Only the leg's three joints are solved and written (solve_legs, without copying the rest).
+            hips = quat.to_matrix(np.asarray(rot[g, 0], dtype=float))
+            joints, solved = solve_leg(
+                skeleton, new_root[g], hips, targets[g, side], feet[side][g], poles[g, side], side
             )
+            for j, q in zip(joints, solved, strict=True):
+                new_rot[g, j] = q
     return new_root, new_rot, planted

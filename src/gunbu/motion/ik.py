@@ -54,7 +54,12 @@ def as_matrices(r: Orientations) -> np.ndarray:
 
 def _relative(a: np.ndarray, b: np.ndarray) -> np.ndarray:
     """Quaternions of ``a⁻¹ b`` for rotation matrices (T, 3, 3)."""
-    return quat.from_matrix(np.einsum("tki,tkj->tij", a, b))
+    # aᵀ b as three broadcast products summed in order: the numbers of einsum("tki,tkj->tij"),
+    # ten times faster for (T, 3, 3) (issue 17: twelve of these per dancer-frame of a show).
+    ab = a[:, 0, :, None] * b[:, 0, None, :]
+    ab += a[:, 1, :, None] * b[:, 1, None, :]
+    ab += a[:, 2, :, None] * b[:, 2, None, :]
+    return quat.from_matrix(ab)
 
 
 def leg_lengths(skeleton: Skeleton) -> tuple[float, float]:
@@ -111,46 +116,63 @@ def solve_legs(
     array.
     """
     rot = np.array(rotations, dtype=float, copy=True)
-    thigh_len, shin_len = leg_lengths(skeleton)
     hips = quat.to_matrix(rot[:, 0])
-    for side, (upper, lower, foot, _toes) in enumerate(LEGS):
-        if side not in sides:
-            continue
-        iu, il, iff = skeleton.index(upper), skeleton.index(lower), skeleton.index(foot)
-        foot_m = as_matrices(foot_global[side])
-        hip = root_pos + hips @ skeleton.offsets_m[iu]
-        to_target = ankle_targets[:, side] - hip
-        dist = np.linalg.norm(to_target, axis=1)
-        reach = np.clip(dist, abs(thigh_len - shin_len) + 1e-4, (thigh_len + shin_len) * 0.99999)
-        u = _unit(to_target)
-        # Knee over toes: the foot's forward direction, flattened onto the floor (a pointed foot
-        # in a kick still has the knee facing the way the toes face).
-        if knee_poles is not None:
-            pole = np.array(knee_poles[:, side], dtype=float)
-        else:
-            pole = foot_m[:, :, 2].copy()
-            pole[:, 1] = 0.0
-            flat = np.linalg.norm(pole, axis=1) < 1e-3
-            pole[flat] = [0.0, 0.0, 1.0]
-        v = pole - np.sum(pole * u, axis=1, keepdims=True) * u
-        # A target straight ahead of the hip (a high kick) leaves no bend direction from the toes:
-        # the knee then bends upward, as in a kick.
-        weak = np.linalg.norm(v, axis=1) < 1e-3
-        up = np.tile([0.0, 1.0, 0.0], (int(weak.sum()), 1))
-        v[weak] = up - np.sum(up * u[weak], axis=1, keepdims=True) * u[weak]
-        v = _unit(v)
-        cos_a = np.clip((thigh_len**2 + reach**2 - shin_len**2) / (2 * thigh_len * reach), -1.0, 1.0)
-        sin_a = np.sqrt(1.0 - cos_a**2)
-        knee = hip + thigh_len * (cos_a[:, None] * u + sin_a[:, None] * v)
-        ankle = hip + reach[:, None] * u
-        # The knee is a hinge: both bones share the axis normal to the leg's plane (+x at rest).
-        hinge = np.cross(v, u)
-        thigh_g = _frame(knee - hip, hinge)
-        shin_g = _frame(ankle - knee, hinge)
-        rot[:, iu] = _relative(hips, thigh_g)
-        rot[:, il] = _relative(thigh_g, shin_g)
-        rot[:, iff] = _relative(shin_g, foot_m)
+    for side in sides:
+        pole = None if knee_poles is None else knee_poles[:, side]
+        joints, solved = solve_leg(
+            skeleton, root_pos, hips, ankle_targets[:, side], foot_global[side], pole, side
+        )
+        for j, q in zip(joints, solved, strict=True):
+            rot[:, j] = q
     return rot
+
+
+def solve_leg(
+    skeleton: Skeleton,
+    root_pos: np.ndarray,
+    hips: np.ndarray,
+    ankle_target: np.ndarray,
+    foot_global: Orientations,
+    knee_pole: np.ndarray | None,
+    side: int,
+) -> tuple[tuple[int, int, int], tuple[np.ndarray, np.ndarray, np.ndarray]]:
+    """One leg of :func:`solve_legs` (0 left, 1 right): its upper leg, lower leg and foot joints and
+    their local rotations (T, 4), from the hips' orientations (T, 3, 3), the ankle's target (T, 3),
+    the foot's orientation and the knee's pole (T, 3) or None."""
+    thigh_len, shin_len = leg_lengths(skeleton)
+    upper, lower, foot, _toes = LEGS[side]
+    iu, il, iff = skeleton.index(upper), skeleton.index(lower), skeleton.index(foot)
+    foot_m = as_matrices(foot_global)
+    hip = root_pos + hips @ skeleton.offsets_m[iu]
+    to_target = ankle_target - hip
+    dist = np.linalg.norm(to_target, axis=1)
+    reach = np.clip(dist, abs(thigh_len - shin_len) + 1e-4, (thigh_len + shin_len) * 0.99999)
+    u = _unit(to_target)
+    # Knee over toes: the foot's forward direction, flattened onto the floor (a pointed foot
+    # in a kick still has the knee facing the way the toes face).
+    if knee_pole is not None:
+        pole = np.array(knee_pole, dtype=float)
+    else:
+        pole = foot_m[:, :, 2].copy()
+        pole[:, 1] = 0.0
+        flat = np.linalg.norm(pole, axis=1) < 1e-3
+        pole[flat] = [0.0, 0.0, 1.0]
+    v = pole - np.sum(pole * u, axis=1, keepdims=True) * u
+    # A target straight ahead of the hip (a high kick) leaves no bend direction from the toes:
+    # the knee then bends upward, as in a kick.
+    weak = np.linalg.norm(v, axis=1) < 1e-3
+    up = np.tile([0.0, 1.0, 0.0], (int(weak.sum()), 1))
+    v[weak] = up - np.sum(up * u[weak], axis=1, keepdims=True) * u[weak]
+    v = _unit(v)
+    cos_a = np.clip((thigh_len**2 + reach**2 - shin_len**2) / (2 * thigh_len * reach), -1.0, 1.0)
+    sin_a = np.sqrt(1.0 - cos_a**2)
+    knee = hip + thigh_len * (cos_a[:, None] * u + sin_a[:, None] * v)
+    ankle = hip + reach[:, None] * u
+    # The knee is a hinge: both bones share the axis normal to the leg's plane (+x at rest).
+    hinge = np.cross(v, u)
+    thigh_g = _frame(knee - hip, hinge)
+    shin_g = _frame(ankle - knee, hinge)
+    return (iu, il, iff), (_relative(hips, thigh_g), _relative(thigh_g, shin_g), _relative(shin_g, foot_m))
 
 
 def sole_points(skeleton: Skeleton, root_pos: np.ndarray, rotations: np.ndarray) -> np.ndarray:
