@@ -20,7 +20,7 @@ from gunbu.export import (
     write_viewer,
 )
 from gunbu.export.audio import start_render
-from gunbu.export.dancer_bvh import BackgroundBvhs
+from gunbu.export.dancer_bvh import background_bvhs
 from gunbu.export.sheet_file import write_sheets
 from gunbu.export.vmd import write_camera_vmd, write_dancer_vmd, write_mmd_readme
 from gunbu.export.vrma import write_vrma
@@ -239,7 +239,7 @@ def _write_scene(
     dancers = folder / "dancers"
     dancers.mkdir(exist_ok=True)  # the count sheets may be drawn into it already
     # The BVH files are written by a second process while this one writes scene.glb (issue 17).
-    with BackgroundBvhs(baked, [dancers / f"{k + 1:02d}.bvh" for k in range(plan.n_dancers)]):
+    with background_bvhs(baked, [dancers / f"{k + 1:02d}.bvh" for k in range(plan.n_dancers)]):
         write_glb(baked, plan, lights, folder / "scene.glb")
     files["scene"] = "scene.glb"
     for k in range(plan.n_dancers):

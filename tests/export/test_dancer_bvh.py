@@ -12,7 +12,7 @@ from scipy.spatial.transform import Rotation
 
 from gunbu.errors import InputError
 from gunbu.export import write_dancer_bvh, write_dancer_bvhs
-from gunbu.export.dancer_bvh import BackgroundBvhs
+from gunbu.export.dancer_bvh import background_bvhs
 from gunbu.motion import SKELETON
 from gunbu.motion.bvh import local_rotations, read_bvh
 
@@ -88,7 +88,7 @@ def test_the_files_written_by_a_second_process_are_the_same(tmp_path: Path) -> N
     baked = baked_from_arrays(3, seconds=2.0)
     here = write_dancer_bvhs(baked, [tmp_path / f"here_{k}.bvh" for k in range(3)])
     there = [tmp_path / f"there_{k}.bvh" for k in range(3)]
-    with BackgroundBvhs(baked, there) as job:
+    with background_bvhs(baked, there) as job:
         assert sys.platform != "linux" or job.pid > 0  # a second process on Linux (no other threads)
     assert [p.read_bytes() for p in there] == [p.read_bytes() for p in here]
 
@@ -96,14 +96,14 @@ def test_the_files_written_by_a_second_process_are_the_same(tmp_path: Path) -> N
 def test_a_second_process_that_cannot_write_says_why(tmp_path: Path) -> None:
     missing = tmp_path / "no such folder"
     with pytest.raises(InputError, match="cannot write the BVH file"):
-        with BackgroundBvhs(baked_from_arrays(2), [missing / "01.bvh", missing / "02.bvh"]):
+        with background_bvhs(baked_from_arrays(2), [missing / "01.bvh", missing / "02.bvh"]):
             pass
 
 
 def test_work_failing_beside_the_second_process_stops_it(tmp_path: Path) -> None:
     import os
 
-    job = BackgroundBvhs(baked_from_arrays(2, seconds=60.0), [tmp_path / "01.bvh", tmp_path / "02.bvh"])
+    job = background_bvhs(baked_from_arrays(2, seconds=60.0), [tmp_path / "01.bvh", tmp_path / "02.bvh"])
     with pytest.raises(RuntimeError, match="scene"):
         with job:
             raise RuntimeError("the scene failed")

@@ -297,3 +297,28 @@ def test_first_pass_roots_are_the_poses_roots(plan: Plan, library: Library) -> N
     for k in range(plan.n_dancers):
         reading = _reading(plan, k, sources, counts)
         assert np.array_equal(reading.roots(), reading.pose()[1])
+
+
+def test_a_show_baked_in_two_processes_has_the_same_numbers(
+    plan: Plan, library: Library, monkeypatch
+) -> None:
+    """A long show's second pass is split between this process and a forked one (issue 17)."""
+    import gunbu.show.feet as feet
+    from gunbu.forked import Forked, can_fork
+
+    alone = bake(plan, library, fps=FPS)  # a short show: one process
+    children: list[int] = []
+
+    class Recorded(Forked):
+        def __enter__(self) -> Forked:
+            super().__enter__()
+            children.append(self.pid)
+            return self
+
+    monkeypatch.setattr(feet, "SPLIT_DANCER_FRAMES", 0)
+    monkeypatch.setattr(feet, "Forked", Recorded)
+    split = bake(plan, library, fps=FPS)
+    if can_fork():
+        assert len(children) == 1 and children[0] > 0
+    for name in ("root_pos", "rotations", "planted", "energy_per_count", "pose_of"):
+        assert np.array_equal(getattr(split, name), getattr(alone, name)), name

@@ -2,16 +2,13 @@
 
 from __future__ import annotations
 
-import os
-import signal
-import sys
-import threading
 from collections.abc import Sequence
 from pathlib import Path
 
 import numpy as np
 
 from gunbu.errors import InputError
+from gunbu.forked import Forked
 from gunbu.motion import SKELETON
 from gunbu.motion.bvh import write_bvh
 from gunbu.motion.bvh_writer import euler_degrees
@@ -58,57 +55,8 @@ def write_dancer_bvhs(baked: BakedShow, paths: Sequence[str | Path]) -> list[Pat
     return out
 
 
-class BackgroundBvhs:
-    """:func:`write_dancer_bvhs` in a forked child process while this one writes the rest of the
-    scene (issue 17: a 20-minute show's 64 BVH files are seconds of work for the second core). The
-    child reads the baked show from the pages it shares with this process, so nothing is copied.
-
-    Used as a context manager around the work done meanwhile; leaving it waits for the child. Where
-    there is no fork (not Linux), or another thread runs (the sound's render: forking a process with
-    threads risks locks they hold, and the synthesiser has the other core), the files are written
-    here when the block ends. A child that fails to write says why (the same ``InputError``); one that
-    dies is replaced by writing here.
-    """
-
-    def __init__(self, baked: BakedShow, paths: Sequence[str | Path]) -> None:
-        self.baked, self.paths = baked, list(paths)
-        self.pid = 0
-        self.read_fd = -1
-
-    def __enter__(self) -> BackgroundBvhs:
-        if sys.platform != "linux" or threading.active_count() > 1 or len(self.paths) < 2:
-            return self
-        read_fd, write_fd = os.pipe()
-        pid = os.fork()
-        if pid == 0:  # the child: write, say what went wrong, and leave without the parent's exit work
-            status = 0
-            try:
-                os.close(read_fd)
-                write_dancer_bvhs(self.baked, self.paths)
-            except InputError as e:
-                os.write(write_fd, str(e).encode("utf-8", "replace"))
-                status = 3
-            except BaseException:
-                status = 4
-            finally:
-                os._exit(status)
-        os.close(write_fd)
-        self.pid, self.read_fd = pid, read_fd
-        return self
-
-    def __exit__(self, kind: type[BaseException] | None, *_rest: object) -> None:
-        if not self.pid:
-            if kind is None:
-                write_dancer_bvhs(self.baked, self.paths)
-            return
-        if kind is not None:  # the work beside it failed: the child's files are not wanted
-            os.kill(self.pid, signal.SIGKILL)
-        with os.fdopen(self.read_fd, "rb") as pipe:
-            message = pipe.read().decode("utf-8", "replace")
-        status = os.waitstatus_to_exitcode(os.waitpid(self.pid, 0)[1])
-        if kind is not None:
-            return
-        if status == 3:
-            raise InputError(message)
-        if status != 0:
-            write_dancer_bvhs(self.baked, self.paths)
+def background_bvhs(baked: BakedShow, paths: Sequence[str | Path]) -> Forked:
+    """:func:`write_dancer_bvhs` in a forked second process while the ``with`` block writes the rest
+    of the scene (issue 17: a 20-minute show's 64 BVH files are seconds of work for the second
+    core); written when the block ends where there is no second process (:mod:`gunbu.forked`)."""
+    return Forked(lambda: write_dancer_bvhs(baked, paths))

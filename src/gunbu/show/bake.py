@@ -32,9 +32,8 @@ from gunbu.choreo.model import Plan
 from gunbu.errors import InputError
 from gunbu.motion import SKELETON, Library, Skeleton
 from gunbu.motion.blend import DEFAULT_BLEND_COUNTS, angular_velocity, inertialize, inertialize_root
-from gunbu.motion.footlock import lock_feet
-from gunbu.motion.ik import LEGS, soles_of
-from gunbu.motion.skeleton import SOLE_HEIGHT_M
+from gunbu.motion.ik import soles_of
+from gunbu.show.feet import SHARED_JOINTS, joint_speed_sum, lock_and_lift  # noqa: F401 - re-exported
 from gunbu.show.spacing import keep_bodies_apart, keep_on_stage
 from gunbu.show.timeline import (  # noqa: F401 - lerp_rotations and smoothstep re-exported
     MIN_TRAVEL_M,
@@ -98,13 +97,6 @@ def joint_positions_and_soles(
     """Global joint positions (F, J, 3) and the lowest sole height per frame (F,)."""
     pos, glob = skeleton.fk_matrices(root, rot)
     return pos, soles_of(skeleton, pos, glob)[..., 1].min(axis=(1, 2))
-
-
-def joint_speed_sum(joints: np.ndarray) -> np.ndarray:
-    """One dancer's joint speeds summed over the joints, per frame step (F-1,), in metres per frame."""
-    step = joints[1:] - joints[:-1]
-    out: np.ndarray = np.sqrt(np.einsum("fjk,fjk->fj", step, step)).sum(axis=1)
-    return out
 
 
 def energy_per_count(joints: np.ndarray, fps: int, frame_counts: np.ndarray, n_counts: int) -> np.ndarray:
@@ -318,13 +310,6 @@ def _marks(plan: Plan, dancer: int, reading: _Reading, base_xz: np.ndarray) -> n
     return xz
 
 
-# The joints the foot lock solves again (the legs); the rest of a pose's orientations stay as danced.
-_LEG_JOINTS = tuple(SKELETON.index(name) for leg in LEGS for name in leg[:3])
-# The joints whose rotations dancers of one pose share to the bit (the writers compute them once).
-SHARED_JOINTS = frozenset(range(SKELETON.n_joints)) - frozenset(_LEG_JOINTS)
-_SOLE_JOINTS = tuple((SKELETON.index(name), SOLE_HEIGHT_M[name]) for leg in LEGS for name in leg[2:])
-
-
 def _pose_key(reading: _Reading) -> tuple[tuple[int, int, int], ...]:
     """Dancers whose pieces are the same sources on the same counts dance the same pose (unison
     and its fills): read once, their orientations composed once (issue 17: 64 dancers in unison)."""
@@ -352,7 +337,7 @@ def bake(plan: Plan, library: Library, fps: int = 30) -> BakedShow:
     frame_counts = frame_song_counts(music.counts_s, music.tempo_bpm, times)
     base_xz = plan_positions(plan, frame_counts)  # (F, N, 2)
     sources = Sources(library, music.tempo_bpm, fps)
-    n, shape = plan.n_dancers, (n_frames, SKELETON.n_joints, 4)
+    n = plan.n_dancers
     timelines: dict[tuple[tuple[int, int, int], ...], Timeline] = {}
     readings = [_reading(plan, k, sources, frame_counts, timelines) for k in range(n)]
     groups: dict[tuple[tuple[int, int, int], ...], list[int]] = {}
@@ -383,14 +368,10 @@ def bake(plan: Plan, library: Library, fps: int = 30) -> BakedShow:
     # bring them closer than their paths are; that deviation is damped like the moves' sway.
     plan_xz = np.transpose(base_xz, (1, 0, 2))
     keep_bodies_apart(root_all, plan_xz, 2.0 * radius + 0.1, smooth_frames=half_count)
-    rots = np.empty((n, *shape), dtype=np.float32)  # (N, F, J, 4), filled dancer by dancer (issue 16)
-    speeds = np.zeros((n, max(n_frames - 1, 0)))
-    for members in groups.values():
-        rot = readings[members[0]].pose()[0]
-        glob = SKELETON.orientations(rot)
-        for k in members:
-            speeds[k] = _lock_and_lift(k, rot, glob, root_all, rots, contacts)
-        del rot, glob
+    # The second pass, pose by pose, in two processes for a long show (gunbu.show.feet, issue 17).
+    root_all, rots, used, speeds = lock_and_lift(
+        list(groups.values()), lambda first: readings[first].pose()[0], root_all, contacts
+    )
     speed = np.zeros(max(n_frames - 1, 0))
     for k in range(n):  # summed in dancer order, as always
         speed += speeds[k]
@@ -401,35 +382,6 @@ def bake(plan: Plan, library: Library, fps: int = 30) -> BakedShow:
         rotations=rots,
         energy_per_count=_energy_from_speed(speed, n * SKELETON.n_joints, fps, frame_counts, music.n_counts),
         frame_counts=frame_counts,
-        planted=np.stack([c[0] for c in contacts]),
+        planted=used,
         pose_of=np.array([next(m[0] for m in groups.values() if k in m) for k in range(n)]),
     )
-
-
-def _lock_and_lift(
-    k: int,
-    rot: np.ndarray,
-    glob: np.ndarray,
-    root_all: np.ndarray,
-    rots: np.ndarray,
-    contacts: list[tuple[np.ndarray, np.ndarray]],
-) -> np.ndarray:
-    """Dancer ``k``'s feet locked (gunbu.motion.footlock) and soles lifted onto the floor, from the
-    pose ``rot`` and its orientations ``glob``; ``root_all``, ``rots`` and ``contacts`` are updated in
-    place. Returns the dancer's joint speeds (:func:`joint_speed_sum`)."""
-    labels, known = contacts[k]
-    root, new_rot, used = lock_feet(SKELETON, root_all[k], rot, labels, known, orientations=glob)
-    contacts[k] = (used, known)
-    rots[k] = new_rot
-    # Only the legs were solved again: every other joint keeps the pose's orientations.
-    legs = glob if new_rot is rot else SKELETON.reoriented(glob, new_rot, _LEG_JOINTS)
-    del new_rot
-    pos_cm = SKELETON.positions(root, legs)
-    lowest = np.minimum.reduce([pos_cm[j, 1] - legs[j][1, 1] * h for j, h in _SOLE_JOINTS])
-    pos = np.ascontiguousarray(pos_cm.transpose(2, 0, 1))
-    del pos_cm, legs
-    lift = np.maximum(0.0, -lowest)
-    root[:, 1] += lift
-    pos[..., 1] += lift[:, None]
-    root_all[k] = root
-    return joint_speed_sum(pos)
