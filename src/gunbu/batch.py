@@ -230,6 +230,9 @@ def run_batch(
 def _dispatch(ray: Any, batch: Batch, progress: Progress, workers: int | None) -> None:
     from tqdm import tqdm  # with ray, of gunbu[batch]
 
+    # No tqdm monitor thread (it only tunes a bar that updates rarely; ours moves once a song): a
+    # thread left running in the process would stop gunbu.forked from forking later in it.
+    tqdm.monitor_interval = 0
     task = ray.remote(num_cpus=1, max_retries=0)(run_song)
     opts = options_dict(batch.opts)
     # At most this many tasks in flight, so a cluster's queue does not hold the whole catalogue.
