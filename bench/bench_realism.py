@@ -6,8 +6,12 @@ sequences: ``gunbu.motion.aist_library.held_out_split``), put on Gunbu's skeleto
 ``gunbu retarget IN.npz`` does. Against it, with ``gunbu.metrics.realism`` (FID-style kinetic and
 pose distances in 3-second windows, and diversity):
 
-- **floor**: real dance vs real dance — the library's own source choreographies (the other dancers'
-  sFM, same conversion). A generated show can at best come close to this;
+- **floor**: real dance vs real dance — every advanced choreography (sFM) of the other dancers (the
+  ones not held out) in the compared genres, as ``gunbu retarget`` converts them: a fixed set, chosen
+  without the library build's quality filter, so the floor does not move when a rebuild keeps other
+  sequences as sources (``floor_sequences``). Beside it, for comparison with earlier numbers, the
+  library's own source choreographies (the floor before: it moved 2.06 -> 1.65 pose with a rebuild).
+  A generated show can at best come close to the floor;
 - **library moves**: the library's whole eights (and its basic moves looped), the best a planner
   drawing from the library could do;
 - **shows**: Gunbu's default library danced as the independent check dances it — one song per genre,
@@ -101,6 +105,8 @@ def library_items(genres: set[str] | None = None) -> list[tuple[np.ndarray, floa
     return out
 
 
+FLOOR = "floor: real dance (every advanced choreography not held out) vs held-out"
+OLD_FLOOR = "real dance, the library's source choreographies only (the floor before)"
 PLANTED: dict[str, list[float]] = {}
 # Danced counts of the default-library shows by what the move is (the store's kind: phrase, half,
 # piece, basic, accent; "mirrored" on top; travel and keyframed moves), to see how the fill samples.
@@ -171,6 +177,16 @@ def song_genres(songs: list[Path]) -> list[tuple[Path, str]]:
     return [(s, GENRES[i % len(GENRES)]) for i, s in enumerate(songs)]
 
 
+def floor_sequences(parsed: list, split: object, genres: set[str] | None) -> list[str]:
+    """The floor's real dance: every advanced choreography of a dancer not held out, in ``genres``
+    (all when None) — fixed by the data set and the split alone, never by what the build kept."""
+    return sorted(
+        n.name
+        for n in parsed
+        if n.advanced and not split.is_held_out(n) and (genres is None or n.genre_name in genres)  # type: ignore[attr-defined]
+    )
+
+
 def genre_of(sequence: str) -> str:
     """The genre of an AIST++ sequence name (``gBR_…`` → break)."""
     from gunbu.motion import aistpp
@@ -194,6 +210,7 @@ def fmt(v: float, spec: str = "{:.1f}") -> str:
 def section(
     results: dict[str, dict[str, float]],
     n_held: int,
+    n_floor: tuple[int, int],
     held_dancers: list[int],
     songs: list[tuple[Path, str]],
     genres: set[str] | None,
@@ -203,7 +220,8 @@ def section(
     """The '## Realism' Markdown section."""
     from gunbu.metrics.realism import HOP_S, WINDOW_S
 
-    floor = results["floor: real dance (library sources) vs held-out"]
+    floor = results[FLOOR]
+    old = results.get(OLD_FLOOR, floor)
     which = "every genre" if genres is None else f"the danced genres only ({', '.join(sorted(genres))})"
     lines = [
         "## Realism",
@@ -218,9 +236,16 @@ def section(
         + ", 5 dancers, seed 0; the genre is the first row's `--style` (one song per genre, as the "
         "independent check dances), the other rows dance the same songs.",
         "",
+        f"**The floor** is {n_floor[0]} advanced choreographies: every one of the dancers not held out, in "
+        "the compared genres, as `gunbu retarget` converts them — a fixed set, chosen without the library "
+        "build's quality filter, so it does not move when a rebuild keeps other sequences. The floor "
+        f"before (the {n_floor[1]} of them the library has moves from) is the row below it, and the last "
+        "columns give each row's ratios to it.",
+        "",
         "| motion | windows | kinetic FID | × floor | pose FID | × floor | pose FID, world axes | × floor "
-        "| diversity | × floor | foot skating | on planted frames | floor pen. (cm) | joint limits |",
-        "|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|",
+        "| diversity | × floor | foot skating | on planted frames | floor pen. (cm) | joint limits "
+        "| kinetic / pose / diversity × floor before |",
+        "|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---|",
     ]
     for label, r in results.items():
         ref_row = label.startswith("reference")
@@ -231,7 +256,15 @@ def section(
             f"| {label} | {r['windows']} | {' | '.join(cells)} | {fmt(r['diversity'], '{:.2f}')} | "
             f"{fmt(r['diversity'] / floor['diversity'], '{:.2f}')} | {r['foot_skating_ratio']:.1%} | "
             f"{fmt(100 * r.get('planted_skating_ratio', float('nan')), '{:.1f} %')} | "
-            f"{r['floor_penetration_max_cm']:.1f} | {r['joint_limit_share']:.2%} |"
+            f"{r['floor_penetration_max_cm']:.1f} | {r['joint_limit_share']:.2%} | "
+            + (
+                "—"
+                if ref_row
+                else " / ".join(
+                    fmt(r[key] / old[key], "{:.2f}") for key in ("kinetic_fid", "pose_fid", "diversity")
+                )
+            )
+            + " |"
         )
     lines += [
         "",
@@ -274,9 +307,13 @@ def main(argv: list[str] | None = None) -> int:
         if n.advanced and split.is_held_out(n) and (genres is None or n.genre_name in genres)
     )
     store = read_store(REPO / "src" / "gunbu" / "data" / "moves" / "aist")
-    sources = sorted({t.info["sequence"] for t in store.takes.values()})
-    floor_names = [s for s in sources if "_sFM_" in s and (genres is None or genre_of(s) in genres)]
-    log(f"reference: {len(held)} held-out sequences; floor: {len(floor_names)} library sources")
+    sources = {t.info["sequence"] for t in store.takes.values()}
+    floor_names = floor_sequences(parsed, split, genres)
+    old_floor = [s for s in floor_names if s in sources]
+    log(
+        f"reference: {len(held)} held-out sequences; floor: {len(floor_names)} choreographies "
+        f"({len(old_floor)} of them library sources)"
+    )
     ref_items = sequence_positions(held)
     floor_items = sequence_positions(floor_names)
     yard = Yardstick.of(features((p, f) for p, f, _ in ref_items))
@@ -291,7 +328,8 @@ def main(argv: list[str] | None = None) -> int:
         results[label] = r
         log(f"{label}: {r}")
 
-    add("floor: real dance (library sources) vs held-out", floor_items)
+    add(FLOOR, floor_items)
+    add(OLD_FLOOR, [it for name, it in zip(floor_names, floor_items, strict=True) if name in sources])
     add("reference itself (held-out, physical measures)", ref_items)
     add("library moves (whole eights, looped basic moves)", library_items(genres))
     for kind, label in (
@@ -311,7 +349,18 @@ def main(argv: list[str] | None = None) -> int:
             f"{kind}: danced counts by move kind "
             + ", ".join(f"{k} {v / c['all']:.1%}" for k, v in sorted(c.items()))
         )
-    print(section(results, len(held), sorted(split.held_out_dancers), songs, genres, args.songs, t_start))
+    print(
+        section(
+            results,
+            len(held),
+            (len(floor_names), len(old_floor)),
+            sorted(split.held_out_dancers),
+            songs,
+            genres,
+            args.songs,
+            t_start,
+        )
+    )
     return 0
 
 
