@@ -152,3 +152,38 @@ def test_the_fill_prefers_a_captured_move_as_danced_to_its_mirror(monkeypatch):
     with_cost = mirrored_share()
     monkeypatch.setattr(graph_module, "W_MIRROR", 0.0)
     assert with_cost < mirrored_share()
+
+
+def test_continuations_pair_a_move_with_what_its_dancer_danced_next():
+    spans = [("take", 0, 121, False), ("take", 120, 61, False), ("take", 120, 61, True), None,
+             ("other", 120, 10, False), ("take", 0, 121, True)]  # fmt: skip
+    src, dst = graph_module.continuations(spans)
+    # The next eight of the same take, on the same side; not another take's frames, not the mirror.
+    assert sorted(zip(src.tolist(), dst.tolist(), strict=True)) == [(0, 1), (5, 2)]
+
+
+def test_a_captured_move_followed_by_its_own_next_phrase_joins_for_free():
+    lib = Library.vocabulary("aist").subset(
+        n for n in Library.vocabulary("aist").names() if n.startswith("aist_pop_fm0")
+    )
+    g = MoveGraph(lib)
+    src, dst = graph_module.continuations([lib.source_span(n) for n in g.names])
+    assert len(src) > 10
+    assert np.all(g.weights[src, dst] == graph_module.W_CONTINUE)
+    # Everything else keeps its measured cost.
+    other = g.weights.copy()
+    other[src, dst] = np.inf
+    assert np.min(other) > 0.0
+
+
+def test_reuse_makes_the_fill_go_round_the_vocabulary():
+    rng = np.random.default_rng(3)
+    first = GRAPH.fill(8, None, None, 0.5, rng)
+    used = {m.removesuffix("_mirror"): 16 for m in first}
+    again = GRAPH.fill(8, None, None, 0.5, np.random.default_rng(3), reuse=GRAPH.reuse_cost(used))
+    assert GRAPH.fill(8, None, None, 0.5, np.random.default_rng(3)) == first
+    assert set(again) != set(first)
+    cost = GRAPH.reuse_cost({"step_touch": 8, "arm_wave": 100})
+    assert cost[GRAPH.index["step_touch"]] == pytest.approx(0.5 * graph_module.W_REUSE)
+    assert cost[GRAPH.index["arm_wave"]] == pytest.approx(graph_module.W_REUSE)
+    assert cost[GRAPH.index["step_touch_mirror"]] == cost[GRAPH.index["step_touch"]]

@@ -153,9 +153,10 @@ def _spread_fill(
             if not banned:
                 break
             net = graph.without(banned)
+        reuse = net.reuse_cost(usage)
         for rng in rngs:
             try:
-                seq = exact_fill(net, moves, n_counts, before, after, t.energy, t.focus, rng)
+                seq = exact_fill(net, moves, n_counts, before, after, t.energy, t.focus, rng, reuse)
             except DataError:
                 break
             cost = _overuse(seq, before, usage, moves, fr)
@@ -188,11 +189,13 @@ def exact_fill(
     energy: float,
     focus: str,
     rng: np.random.Generator,
+    reuse: np.ndarray | None = None,
 ) -> list[str]:
     """A sequence of moves of exactly ``n_counts`` counts from ``before`` towards ``after`` (the move
-    network's search, METHOD §3.6), of ``focus`` if the network has one, else of any focus."""
+    network's search, METHOD §3.6), of ``focus`` if the network has one, else of any focus;
+    ``reuse``: the network's cost of dancing each move again (:meth:`MoveGraph.reuse_cost`)."""
     for f in (focus, None):
-        seq = list(graph.fill(n_counts, before, after, energy, rng, focus=f))
+        seq = list(graph.fill(n_counts, before, after, energy, rng, focus=f, reuse=reuse))
         if seq and all(s in moves for s in seq) and sum(moves[s].counts for s in seq) == n_counts:
             return seq
     raise _no_fill(n_counts)

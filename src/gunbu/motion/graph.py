@@ -39,6 +39,16 @@ JITTER_PER_COUNT = 0.05
 # network takes a mirror only where its joins are better by more than this; devices that ask for the
 # mirror (mirrored halves, left/right placement) still get it.
 W_MIRROR = 0.05
+# Variety (issue 19): per count of a move (with its mirror) the show has already danced, up to
+# REUSE_COUNTS counts of it: a fill samples its genre's vocabulary instead of returning to the same
+# few moves whose joins are cheapest (measured: a 4-minute show's fills danced 21-41 distinct moves,
+# one of them 23 % of a show's filled counts, and the filled counts were the show's narrowest poses).
+W_REUSE = 0.3
+REUSE_COUNTS = 16.0
+# A move followed by the one its dancer danced next (the same take, from the frame it ends on; a
+# mirror by the next mirror): the join is real dance, so it costs nothing, and a fill may dance a
+# captured choreography on as it was danced instead of cutting it at every eight (issue 19).
+W_CONTINUE = 0.0
 SUCCESSORS = 16  # the network keeps each move's cheapest successors (a sparse motion graph)
 FILL_CATEGORIES = ("step", "arm", "full_body", "idle", "turn", "jump", "travel")
 
@@ -89,6 +99,24 @@ def _weights(
     return result
 
 
+def continuations(spans: list[tuple[str, int, int, bool] | None]) -> tuple[np.ndarray, np.ndarray]:
+    """Pairs (a, b) of indices where move b starts on the frame move a ends on, in a's take and on
+    a's side (both as danced, or both mirrored): b is what the dancer danced after a."""
+    starts: dict[tuple[str, int, bool], list[int]] = {}
+    for i, sp in enumerate(spans):
+        if sp is not None:
+            starts.setdefault((sp[0], sp[1], sp[3]), []).append(i)
+    pairs = [
+        (i, j)
+        for i, sp in enumerate(spans)
+        if sp is not None
+        for j in starts.get((sp[0], sp[1] + sp[2] - 1, sp[3]), ())
+    ]
+    src = np.array([p[0] for p in pairs], dtype=int)
+    dst = np.array([p[1] for p in pairs], dtype=int)
+    return src, dst
+
+
 def _join_arrays(joins: list[tuple[np.ndarray, np.ndarray, float]]) -> list[np.ndarray]:
     return [np.concatenate([j[0] for j in joins]), np.concatenate([j[1] for j in joins]),
             np.array([j[2] for j in joins], dtype=float)]  # fmt: skip
@@ -114,12 +142,16 @@ class MoveGraph:
         self.mirror = np.array(
             [n.endswith("_mirror") and t.genre is not None for n, t in zip(self.names, tags, strict=True)]
         )
+        self.base = [n.removesuffix("_mirror") for n in self.names]
         styles = [t.style for t in tags]
         self.weights = cached_weights(
             lambda: weights_key(_join_arrays(joins) + [self.energy], styles, self.names, skeleton),
             len(self.names),
             lambda: _weights(joins, self.energy, np.array(styles), skeleton),
         )
+        src, dst = continuations([library.source_span(n) for n in self.names])
+        if len(src):
+            self.weights[src, dst] = W_CONTINUE
         self._networks: dict[tuple[str | None, bool], tuple[np.ndarray, tuple[np.ndarray, ...]]] = {}
         self._reduced: dict[frozenset[str], MoveGraph] = {}
 
@@ -137,11 +169,18 @@ class MoveGraph:
         g.library, g.skeleton = library, self.skeleton
         g.names = [self.names[i] for i in keep]
         g.index = {n: i for i, n in enumerate(g.names)}
+        g.base = [self.base[i] for i in keep]
         for attr in ("energy", "counts", "category", "focus", "travels", "mirror"):
             setattr(g, attr, getattr(self, attr)[keep])
         g.weights = self.weights[np.ix_(keep, keep)]
         g._networks, g._reduced = {}, {}
         return g
+
+    def reuse_cost(self, used: dict[str, int]) -> np.ndarray:
+        """Per count of every move, what dancing it again costs: ``W_REUSE`` × its (and its mirror's)
+        danced counts ``used`` so far over ``REUSE_COUNTS``, at most ``W_REUSE``."""
+        n = np.array([used.get(b, 0) for b in self.base], dtype=float)
+        return np.asarray(W_REUSE * np.minimum(n / REUSE_COUNTS, 1.0))
 
     def cost(self, a: str, b: str) -> float:
         """How hard it is to follow move ``a`` with move ``b`` (0 = seamless)."""
@@ -170,8 +209,10 @@ class MoveGraph:
         rng: np.random.Generator,
         focus: str | None = None,
         exclude_travel: bool = True,
+        reuse: np.ndarray | None = None,
     ) -> list[str]:
-        """The cheapest sequence of moves whose counts sum to exactly ``n_counts`` (METHOD §3.6)."""
+        """The cheapest sequence of moves whose counts sum to exactly ``n_counts`` (METHOD §3.6);
+        ``reuse``: an extra cost per count of every move (:meth:`reuse_cost`)."""
         n_counts = int(n_counts)
         if n_counts < 0:
             raise InputError(f"cannot fill a gap of {n_counts} counts")
@@ -180,6 +221,8 @@ class MoveGraph:
         b_idx = None if before is None else self._idx(before)
         a_idx = None if after is None else self._idx(after)
         jitter = rng.uniform(0.0, JITTER_PER_COUNT, size=len(self.names))
+        if reuse is not None:
+            jitter = jitter + reuse
         for f, ex in ((focus, exclude_travel), (None, exclude_travel), (None, False)):
             cand, edges = self._network(f, ex)
             if len(cand):

@@ -145,6 +145,14 @@ class Library:
             return m.counts, m.tags, m.hits
         raise InputError(f"unknown move {name!r}; run 'gunbu moves --sheet moves.png' to see the library")
 
+    def source_span(self, name: str) -> tuple[str, int, int, bool] | None:
+        """Where a captured move lies in its take: (take, first frame, frames, mirrored), without
+        decoding it; None for an authored or a user's move."""
+        if name in self._clips or self._store is None or name not in self._stored:
+            return None
+        m = self._store.entry(name)
+        return m.take, m.start, m.n_frames, name.endswith("_mirror")
+
     def contacts(self, name: str) -> np.ndarray | None:
         """Planted feet (T, 2) bool, left then right, of a captured move; None when not known."""
         if name not in self:
