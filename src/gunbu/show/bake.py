@@ -425,7 +425,11 @@ def _lock_and_lift(
     legs = glob if new_rot is rot else SKELETON.reoriented(glob, new_rot, _LEG_JOINTS)
     del new_rot
     pos_cm = SKELETON.positions(root, legs)
-    lowest = np.minimum.reduce([pos_cm[j, 1] - legs[j][1, 1] * h for j, h in _SOLE_JOINTS])
+    # The heel pad lies under the ankle (and the ball under the toes) whichever way the foot turns: a
+    # joint may come no nearer the floor than its flat-foot height. Measured along the foot's own axis,
+    # a foot tilted 40 degrees or more while the joins' inertialization blends two poses let the ankle
+    # sink 1-2.4 cm into the floor (issue 19; the metric reads the joint heights).
+    lowest = np.minimum.reduce([pos_cm[j, 1] - h for j, h in _SOLE_JOINTS])
     pos = np.ascontiguousarray(pos_cm.transpose(2, 0, 1))
     del pos_cm, legs
     lift = np.maximum(0.0, -lowest)
