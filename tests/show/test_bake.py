@@ -297,3 +297,22 @@ def test_first_pass_roots_are_the_poses_roots(plan: Plan, library: Library) -> N
     for k in range(plan.n_dancers):
         reading = _reading(plan, k, sources, counts)
         assert np.array_equal(reading.roots(), reading.pose()[1])
+
+
+def test_a_tilted_foot_keeps_its_ankle_above_the_flat_foot_height() -> None:
+    """Feet pitched 60 degrees on hips 3 cm low: along the foot's own axis the sole under the ankle
+    is above the floor, but the heel pad is not; the ankles keep their flat-foot height (issue 19)."""
+    from gunbu.metrics.contact import floor_penetration
+
+    base = _clip("tilted", 2, lambda c: np.zeros_like(c), category="idle", focus="whole", energy=0.0)
+    rot = base.rotations.copy()
+    for foot in ("leftFoot", "rightFoot"):
+        rot[:, SKELETON.index(foot)] = Rotation.from_euler("x", -60.0, degrees=True).as_quat()
+    root = base.root_pos.copy()
+    root[:, 1] -= 0.03
+    clip = Clip("tilted", root, rot, FPS, 2, TEMPO, base.tags)
+    music = steady_music(8)
+    line = Formation("one", "line", np.zeros((1, 2)))
+    p = Plan(1, music, Stage(), 0, _tile(0, 0, 8, "tilted", 2), [FormationSpan(0, 8, line)], [])
+    baked = bake(p, Library([clip]), fps=FPS)
+    assert floor_penetration(baked.joint_positions(0))["max_depth_m"] < 1e-6
