@@ -251,7 +251,8 @@ def section(
         ref_row = label.startswith("reference")
         cells = []
         for key in ("kinetic_fid", "pose_fid", "pose_world_fid"):
-            cells += ["—", "—"] if ref_row else [fmt(r[key]), fmt(r[key] / floor[key], "{:.2f}")]
+            spec = "{:.1f}" if key == "kinetic_fid" else "{:.2f}"  # pose floors are near 1
+            cells += ["—", "—"] if ref_row else [fmt(r[key], spec), fmt(r[key] / floor[key], "{:.2f}")]
         lines.append(
             f"| {label} | {r['windows']} | {' | '.join(cells)} | {fmt(r['diversity'], '{:.2f}')} | "
             f"{fmt(r['diversity'] / floor['diversity'], '{:.2f}')} | {r['foot_skating_ratio']:.1%} | "
