@@ -316,3 +316,28 @@ def test_a_tilted_foot_keeps_its_ankle_above_the_flat_foot_height() -> None:
     p = Plan(1, music, Stage(), 0, _tile(0, 0, 8, "tilted", 2), [FormationSpan(0, 8, line)], [])
     baked = bake(p, Library([clip]), fps=FPS)
     assert floor_penetration(baked.joint_positions(0))["max_depth_m"] < 1e-6
+
+
+def test_a_show_baked_in_two_processes_has_the_same_numbers(
+    plan: Plan, library: Library, monkeypatch
+) -> None:
+    """A long show's second pass is split between this process and a forked one (issue 17)."""
+    import gunbu.show.feet as feet
+    from gunbu.forked import Forked, can_fork
+
+    alone = bake(plan, library, fps=FPS)  # a short show: one process
+    children: list[int] = []
+
+    class Recorded(Forked):
+        def __enter__(self) -> Forked:
+            super().__enter__()
+            children.append(self.pid)
+            return self
+
+    monkeypatch.setattr(feet, "SPLIT_DANCER_FRAMES", 0)
+    monkeypatch.setattr(feet, "Forked", Recorded)
+    split = bake(plan, library, fps=FPS)
+    if can_fork():
+        assert len(children) == 1 and children[0] > 0
+    for name in ("root_pos", "rotations", "planted", "energy_per_count", "pose_of"):
+        assert np.array_equal(getattr(split, name), getattr(alone, name)), name
