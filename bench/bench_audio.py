@@ -18,6 +18,9 @@ the human beats and sections with mir_eval exactly as in bench_music.py (music_e
 boundaries, chorus time overlap and the per-section chorus and label measures). Nothing of the audio
 path was tuned on these songs. Renders are cached in out/bench-audio/ (gitignored). Speed is CPU time
 of the whole analysis in a fresh process (librosa's import and JIT included), per 4 minutes of audio.
+
+Under ``make bench`` (``GUNBU_BENCH_BUDGET_S``) the script measures the renders that fit in its share
+(cached renders first; a render still to be made only when one more fits) and says how many it measured.
 """
 
 from __future__ import annotations
@@ -39,6 +42,7 @@ sys.path.insert(0, str(ROOT / "bench"))
 
 from bench_music import est_intervals, rwc_reference  # noqa: E402
 from music_eval import structure_scores  # noqa: E402
+from summary import Budget  # noqa: E402
 
 DATA = ROOT.parent / "shared" / "data" / "music" / "rwc_pop_dev"
 CACHE = ROOT / "out" / "bench-audio"
@@ -127,13 +131,16 @@ print(json.dumps({"cpu_s": cpu, "doc": m.to_dict()}))
 """
 
 
-def analyse_fresh(audio: Path):  # noqa: ANN201
+RENDER_S = 240.0  # about the seconds one FluidSynth render takes on the loaded 2-core machine
+
+
+def analyse_fresh(audio: Path, timeout_s: float = 900.0):  # noqa: ANN201
     """Analyse in a fresh process: the CPU time a user's one run costs (imports and JIT included)."""
     from gunbu.music.model import MusicAnalysis
 
     env = {**os.environ, "PYTHONPATH": str(ROOT / "src")}
     cmd = [sys.executable, "-c", ANALYSE, str(audio)]
-    res = subprocess.run(cmd, check=True, capture_output=True, text=True, env=env, timeout=900)
+    res = subprocess.run(cmd, check=True, capture_output=True, text=True, env=env, timeout=timeout_s)
     out = json.loads(res.stdout.strip().splitlines()[-1])
     return MusicAnalysis.from_dict(out["doc"]), float(out["cpu_s"])
 
@@ -158,22 +165,52 @@ def main() -> None:
     if args.set:
         songs = [DATA / "midi" / f"{s}.mid" for s in (TUNE_SONGS if args.set == "tune" else HELD_OUT)]
         conditions = {c: v for c, v in CONDITIONS.items() if c in FONTS}
-    per: dict[str, list[dict[str, float]]] = {c: [] for c in conditions}
-    speed = []
-    for mid in songs:
-        for cond, (_, factor, _) in conditions.items():
-            print(f"audio bench: {mid.stem} {cond}", file=sys.stderr, flush=True)
-            audio = render(mid, cond)
-            if args.render:
-                continue
-            music, cpu = analyse_fresh(audio)
-            speed.append(cpu * 240.0 / music.duration_s)
-            per[cond].append({"song": mid.stem, **score(music, mid.stem, factor)})  # type: ignore[dict-item]
+    items = [(mid, cond) for mid in songs for cond in conditions]
     if args.render:
+        for mid, cond in items:
+            print(f"audio bench: rendering {mid.stem} {cond}", file=sys.stderr, flush=True)
+            render(mid, cond)
         return
+    budget = Budget()  # make bench's share, counted from the start of the process
+    per, speed = measure(items, budget)
     cmd = "" if (args.songs, args.every) == (4, 12) else f" --songs {args.songs} --every {args.every}"
     cmd = f" --set {args.set}" if args.set else cmd
-    print("\n".join(lines + markdown(per, speed, songs, cmd)))
+    done = len(speed)
+    note = budget.note(done, len(items), "renders", f"bench/bench_audio.py{cmd}")
+    if not done:
+        print("\n".join(lines + [note or "No render was measured.", ""]))
+        return
+    print("\n".join(lines + markdown(per, speed, songs, cmd) + ([note, ""] if note else [])))
+
+
+def _cached(mid: Path, cond: str) -> bool:
+    return (CACHE / f"{mid.stem}.{cond}.flac").exists()
+
+
+def measure(
+    items: list[tuple[Path, str]], budget: Budget
+) -> tuple[dict[str, list[dict[str, float]]], list[float]]:
+    """Analyse and score the (song, condition) renders that fit in ``budget``: cached renders first,
+    one still to be made only while a render more fits; an analysis is stopped at the budget's end."""
+    per: dict[str, list[dict[str, float]]] = {}
+    speed: list[float] = []
+    if budget.seconds > 0:
+        items = sorted(items, key=lambda it: not _cached(*it))  # stable: the given order otherwise
+    for mid, cond in budget.take(items):
+        if budget.seconds > 0 and not _cached(mid, cond) and not budget.fits(RENDER_S):
+            continue
+        print(f"audio bench: {mid.stem} {cond}", file=sys.stderr, flush=True)
+        audio = render(mid, cond)
+        left = budget.seconds - budget.used_s() - budget.margin_s if budget.seconds > 0 else 900.0
+        try:
+            music, cpu = analyse_fresh(audio, max(1.0, left))
+        except subprocess.TimeoutExpired:
+            print(f"audio bench: {mid.stem} {cond} stopped at the budget", file=sys.stderr, flush=True)
+            break
+        speed.append(cpu * 240.0 / music.duration_s)
+        row = {"song": mid.stem, **score(music, mid.stem, CONDITIONS[cond][1])}
+        per.setdefault(cond, []).append(row)  # type: ignore[arg-type]
+    return per, speed
 
 
 def markdown(
@@ -184,7 +221,8 @@ def markdown(
     allm = {k: float(np.nanmean([means[c][k] for c in per])) for k in KEYS}
     out = [
         f"Command: `.venv/bin/python bench/bench_audio.py{cmd}` — {len(songs)} RWC dev songs "
-        f"({', '.join(p.stem for p in songs)}), each rendered in {len(per)} conditions, analysed as recordings and scored "
+        f"({', '.join(p.stem for p in songs)}), rendered in {len(per)} conditions "
+        f"({len(speed)} renders measured), analysed as recordings and scored "
         "against the human labels (mir_eval; see Music analysis). "
         + (
             f"The audio structure was tuned on {', '.join(tuned)} (issue 14's tuning songs)."
