@@ -82,7 +82,7 @@ def _pink(n: int, seed: int) -> np.ndarray:
     return x / (np.std(x) + 1e-12)
 
 
-def render(mid: Path, condition: str) -> Path:
+def render(mid: Path, condition: str, timeout_s: float = 900.0) -> Path:
     import soundfile as sf
 
     font, factor, noisy = CONDITIONS[condition]
@@ -91,7 +91,7 @@ def render(mid: Path, condition: str) -> Path:
     if out.exists():
         return out
     if noisy:
-        clean = render(mid, next(c for c, v in CONDITIONS.items() if v == (font, factor, False)))
+        clean = render(mid, next(c for c, v in CONDITIONS.items() if v == (font, factor, False)), timeout_s)
         y, sr = sf.read(clean, dtype="float32")
         y = y.mean(axis=1) if y.ndim > 1 else y
         noise = _pink(len(y), seed=int(mid.stem[-3:]) if mid.stem[-3:].isdigit() else 0)
@@ -102,7 +102,7 @@ def render(mid: Path, condition: str) -> Path:
     src = mid if factor == 1.0 else _scaled_midi(mid, factor, CACHE / f"{mid.stem}.x{factor}.mid")
     wav = CACHE / f"{mid.stem}.{condition}.wav"
     cmd = ["fluidsynth", "-ni", "-q", "-g", "0.6", "-r", "22050", "-F", str(wav), str(FONTS[font]), str(src)]
-    subprocess.run(cmd, check=True, capture_output=True, timeout=900)
+    subprocess.run(cmd, check=True, capture_output=True, timeout=timeout_s)
     y, sr = sf.read(wav, dtype="float32")
     sf.write(out, y, sr)
     wav.unlink()
@@ -194,16 +194,19 @@ def measure(
     one still to be made only while a render more fits; an analysis is stopped at the budget's end."""
     per: dict[str, list[dict[str, float]]] = {}
     speed: list[float] = []
+
+    def left() -> float:  # seconds a subprocess may take: the rest of the share, else 15 minutes
+        return max(1.0, budget.seconds - budget.used_s() - budget.margin_s) if budget.seconds > 0 else 900.0
+
     if budget.seconds > 0:
         items = sorted(items, key=lambda it: not _cached(*it))  # stable: the given order otherwise
     for mid, cond in budget.take(items):
         if budget.seconds > 0 and not _cached(mid, cond) and not budget.fits(RENDER_S):
             continue
         print(f"audio bench: {mid.stem} {cond}", file=sys.stderr, flush=True)
-        audio = render(mid, cond)
-        left = budget.seconds - budget.used_s() - budget.margin_s if budget.seconds > 0 else 900.0
         try:
-            music, cpu = analyse_fresh(audio, max(1.0, left))
+            audio = render(mid, cond, left())
+            music, cpu = analyse_fresh(audio, left())
         except subprocess.TimeoutExpired:
             print(f"audio bench: {mid.stem} {cond} stopped at the budget", file=sys.stderr, flush=True)
             break
