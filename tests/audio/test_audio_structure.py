@@ -58,3 +58,19 @@ def test_the_loud_returning_progression_is_the_chorus_and_a_quiet_one_the_verse(
     chorus = {a for a, lbl in zip(bounds[:-1], labels, strict=True) if lbl == "chorus"}
     assert chorus >= {32, 96}
     assert 0 not in chorus and 64 not in chorus
+
+
+def test_whitening_takes_out_a_sound_that_outweighs_the_rest_in_every_frame() -> None:
+    # A bin as loud as 100 in every frame (a synthesiser's bass or a bright patch) and two bins that
+    # take turns at 1: after whitening the steady bin is level and the alternation is what remains.
+    from gunbu.music.audio import whiten
+
+    frames = 40
+    stft = np.full((8, frames), 1e-3)
+    stft[2] = 100.0
+    stft[5, ::2] = 1.0
+    stft[6, 1::2] = 1.0
+    w = whiten(stft)
+    assert np.allclose(w[2], w[2, 0])  # the steady bin no longer changes and no longer dominates
+    assert w[5, 0] > 100 * w[5, 1] and w[6, 1] > 100 * w[6, 0]  # the alternation is kept
+    assert w[5, 0] >= w[2, 0] * 0.99  # a changing bin weighs as much as the steady one

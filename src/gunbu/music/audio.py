@@ -127,6 +127,7 @@ class AudioFrames:
     chroma: np.ndarray  # (12, F)
     mfcc: np.ndarray  # (13, F)
     times_s: np.ndarray  # (F,)
+    chroma_whitened: np.ndarray | None = None  # (12, F) of the whitened spectrum (structure); None: chroma
 
 
 def frame_features(rec: Recording) -> AudioFrames:
@@ -147,10 +148,23 @@ def frame_features(rec: Recording) -> AudioFrames:
     # in a sixth of the time (librosa's pitch tracking over every frame was the largest cost).
     tuning = librosa.estimate_tuning(S=stft[:, ::4] ** 2, sr=sr, bins_per_octave=12)
     chroma = librosa.feature.chroma_stft(S=stft**2, sr=sr, hop_length=HOP, tuning=tuning)
+    whitened = librosa.feature.chroma_stft(S=whiten(stft) ** 2, sr=sr, hop_length=HOP, tuning=tuning)
     mfcc = librosa.feature.mfcc(S=log_mel, n_mfcc=13)
     n = min(len(onset_env), stft.shape[1])
     times = librosa.frames_to_time(np.arange(n), sr=sr, hop_length=HOP)
-    return AudioFrames(onset_env[:n], high_flux[:n], low_flux[:n], rms[:n], chroma[:, :n], mfcc[:, :n], times)
+    o, hi, lo, loud = onset_env[:n], high_flux[:n], low_flux[:n], rms[:n]
+    return AudioFrames(o, hi, lo, loud, chroma[:, :n], mfcc[:, :n], times, whitened[:, :n])
+
+
+def whiten(stft: np.ndarray) -> np.ndarray:
+    """Each frequency bin of a magnitude spectrogram divided by its median over the song: the fixed
+    colouring of the instruments and the synthesiser (a bass or a bright patch that outweighs the rest
+    in every frame) is taken out, what changes from frame to frame stays. The structure's chroma is
+    taken from it (issue 14: the section families then depend less on which sound set played the
+    song; docs/MUSIC.md)."""
+    med = np.median(stft, axis=1, keepdims=True)  # 0.2 s CPU for 4 minutes
+    value: np.ndarray = stft / (med + 1e-6)
+    return value
 
 
 def dance_tempo(onset_env: np.ndarray) -> float:
@@ -308,6 +322,8 @@ def analyze_frames(
     high_c = sync(frames.high_flux[None, :], t, counts, how="max")[0]
     rms_c = sync(frames.rms[None, :], t, counts)[0]
     chroma_c = sync(frames.chroma, t, counts)
+    whitened = frames.chroma if frames.chroma_whitened is None else frames.chroma_whitened
+    harmony_c = sync(whitened, t, counts)  # the structure's chroma; the bar phase keeps the plain one
     mfcc_c = sync(frames.mfcc, t, counts)
     phase = downbeat_phase(low_c, chroma_c, onset_c)
     bars = np.arange(phase, n, 4)
@@ -318,7 +334,7 @@ def analyze_frames(
     min_counts = int(PARAMS.structure.min_counts)
     if n >= 2 * min_counts and len(bars) >= 2:
         dyn = np.column_stack([loud, _robust01(onset_c), _robust01(np.log1p(high_c))])
-        bounds, labels = recording_sections(chroma_c, mfcc_c, dyn, energy, bars)
+        bounds, labels = recording_sections(harmony_c, mfcc_c, dyn, energy, bars)
     else:
         bounds, labels = [0, n], ["A"]
     eights = eight_starts(bounds, int(bars[0]), n)
