@@ -6,8 +6,8 @@
     .venv/bin/python bench/bench_audio.py --set heldout  # the 6 held-out songs x the 2 SoundFonts
 
 The audio structure (issue 14) was tuned on the renders of TUNE_SONGS with both SoundFonts and is
-reported on HELD_OUT (``--set tune`` / ``--set heldout``: only the two clean SoundFont conditions,
-the tempo and noise versions of 12 songs being too slow to render on the shared machine).
+reported on HELD_OUT and UNSEEN (``--set tune`` / ``heldout`` / ``unseen``: only the two clean
+SoundFont conditions, the tempo and noise versions being too slow to render on the shared machine).
 
 Each RWC MIDI is rendered with FluidSynth in four conditions, so the audio path is not measured on one
 synthesiser's sound: two different General MIDI SoundFonts (TimGM6mb, small, and FluidR3_GM, large;
@@ -59,6 +59,9 @@ CONDITIONS = {
 }
 TUNE_SONGS = ("RWC_P001", "RWC_P009", "RWC_P017", "RWC_P025", "RWC_P033", "RWC_P041")
 HELD_OUT = ("RWC_P005", "RWC_P013", "RWC_P021", "RWC_P029", "RWC_P037", "RWC_P045")
+# Six more songs, rendered only after the held-out songs had been looked at song by song: unseen.
+UNSEEN = ("RWC_P003", "RWC_P011", "RWC_P019", "RWC_P027", "RWC_P035", "RWC_P043")
+SETS = {"tune": TUNE_SONGS, "heldout": HELD_OUT, "unseen": UNSEEN}
 KEYS = ("f3", "f05", "beat_f", "amlt", "chorus", "chorus_p", "ch_found", "ch_right", "label_acc")
 
 
@@ -151,7 +154,7 @@ def main() -> None:
     ap.add_argument("--every", type=int, default=12, help="take every N-th dev song (default 12)")
     ap.add_argument("--render", action="store_true", help="only make the cached renders")
     ap.add_argument(
-        "--set", choices=("tune", "heldout"), help="the tuning or held-out songs, the two SoundFonts only"
+        "--set", choices=tuple(SETS), help="the tuning, held-out or unseen songs, the two SoundFonts only"
     )
     args = ap.parse_args()
     lines = ["## Audio input", ""]
@@ -163,7 +166,7 @@ def main() -> None:
     songs = sorted((DATA / "midi").glob("*.mid"))[:: max(1, args.every)][: args.songs]
     conditions = dict(CONDITIONS)
     if args.set:
-        songs = [DATA / "midi" / f"{s}.mid" for s in (TUNE_SONGS if args.set == "tune" else HELD_OUT)]
+        songs = [DATA / "midi" / f"{s}.mid" for s in SETS[args.set]]
         conditions = {c: v for c, v in CONDITIONS.items() if c in FONTS}
     items = [(mid, cond) for mid in songs for cond in conditions]
     if args.render:
