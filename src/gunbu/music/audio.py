@@ -23,6 +23,7 @@ from gunbu.limits import MAX_SONG_S, check_samples, native_stderr_silenced, reco
 from gunbu.music.audio_events import audio_accents, audio_repetitions
 from gunbu.music.audio_structure import recording_sections
 from gunbu.music.bounds import eight_starts, sections_from_bounds
+from gunbu.music.drive import recording_drive
 from gunbu.music.grid import track_beats
 from gunbu.music.model import Accent, Eight, MusicAnalysis, Section
 from gunbu.music.params import PARAMS
@@ -127,6 +128,7 @@ class AudioFrames:
     chroma: np.ndarray  # (12, F)
     mfcc: np.ndarray  # (13, F)
     times_s: np.ndarray  # (F,)
+    flux: np.ndarray  # (F,) spectral flux of the whole spectrum (the drive's yardstick)
     chroma_whitened: np.ndarray | None = None  # (12, F) of the whitened spectrum (structure); None: chroma
 
 
@@ -153,7 +155,8 @@ def frame_features(rec: Recording) -> AudioFrames:
     n = min(len(onset_env), stft.shape[1])
     times = librosa.frames_to_time(np.arange(n), sr=sr, hop_length=HOP)
     o, hi, lo, loud = onset_env[:n], high_flux[:n], low_flux[:n], rms[:n]
-    return AudioFrames(o, hi, lo, loud, chroma[:, :n], mfcc[:, :n], times, whitened[:, :n])
+    all_flux = flux.sum(axis=0)[:n]
+    return AudioFrames(o, hi, lo, loud, chroma[:, :n], mfcc[:, :n], times, all_flux, whitened[:, :n])
 
 
 def whiten(stft: np.ndarray) -> np.ndarray:
@@ -358,6 +361,9 @@ def analyze_frames(
         intensity=tuple(float(x) for x in energy),
         title=title,
         source=source,
+        drive=recording_drive(
+            sync(frames.high_flux[None, :], t, counts)[0], sync(frames.flux[None, :], t, counts)[0]
+        ),
         extra={"front_end": "audio"},
     )
 
