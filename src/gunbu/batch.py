@@ -117,12 +117,13 @@ def write_manifest(folder: Path, doc: dict[str, Any]) -> None:
 def run_song(song: str, out: str, opts: dict[str, Any]) -> dict[str, Any]:
     """One song's show (the Ray task, also run in-process by tests): the manifest fields it knows."""
     # The show pipeline (2 s to import) is loaded by the process that runs a song, not by the CLI.
-    import gunbu.build
+    import gunbu.build  # noqa: F401
+    from gunbu.export import sheet_file
     from gunbu.pipeline import generate
 
     # A Ray worker is a long-lived process: the formation sheet is drawn here (matplotlib is
     # imported once per worker) rather than in a second process spawned for every song.
-    gunbu.build.SHEET_IN_SECOND_PROCESS = False
+    sheet_file.IN_SECOND_PROCESS = False
     d = dict(opts)
     d["stage"] = tuple(d["stage"]) if d.get("stage") else None
     for k in ("library_dir", "audio", "midi"):

@@ -2,11 +2,6 @@
 
 from __future__ import annotations
 
-import os
-import pickle
-import subprocess
-import sys
-import tempfile
 from pathlib import Path
 from typing import Any
 
@@ -16,12 +11,13 @@ from gunbu.edits import read_edits
 from gunbu.export import (
     MidiRender,
     recording_for_viewer,
+    sheet_file,
     write_dancer_bvh,
     write_glb,
     write_viewer,
 )
 from gunbu.export.audio import start_render
-from gunbu.export.sheet_file import write_sheets
+from gunbu.export.sheet_file import SheetProcess, write_sheets
 from gunbu.export.vmd import write_camera_vmd, write_dancer_vmd, write_mmd_readme
 from gunbu.export.vrma import write_vrma
 from gunbu.fonts import missing_font_note
@@ -35,77 +31,73 @@ from gunbu.progress import Progress
 from gunbu.show import BakedShow, bake, build_document, write_show_json
 from gunbu.stage import Stage
 
-# False where the process lives on (a batch worker): the sheet is drawn in it, matplotlib loaded once.
-SHEET_IN_SECOND_PROCESS = True
-
 
 class SheetWriter:
     """formations.pdf/png (and the count sheets into ``counts``, when given) drawn in a child process
-    (a fresh interpreter running :func:`draw_sheet_file`: multiprocessing's spawn would also import
-    the command's ``__main__``, gunbu.cli, into it); when that cannot run, or fails, they are drawn
-    here, so errors surface as usual."""
+    (a fresh interpreter running :func:`gunbu.export.sheet_file.serve`: multiprocessing's spawn would
+    also import the command's ``__main__``, gunbu.cli, into it); ``process``: one started at the
+    start of the run, its imports done by now (else one is started here). When that cannot run, or
+    fails, they are drawn here, so errors surface as usual."""
 
     def __init__(
-        self, plan: Plan, pdf: Path, png: Path, lang: str = "en", counts: Path | None = None
+        self,
+        plan: Plan,
+        pdf: Path,
+        png: Path,
+        lang: str = "en",
+        counts: Path | None = None,
+        process: SheetProcess | None = None,
     ) -> None:
         self.plan, self.pdf, self.png, self.lang, self.counts = plan, pdf, png, lang, counts
-        self.proc: subprocess.Popen[bytes] | None = None
-        self.plan_file: Path | None = None
-        if not SHEET_IN_SECOND_PROCESS:
-            return
-        try:
-            # The plan goes through a file: given as an argument, it would be written into the
-            # child's pipe, and this process would wait until the child has started (a second).
-            fd, name = tempfile.mkstemp(prefix="gunbu-plan-", suffix=".pickle")
-            self.plan_file = Path(name)
-            with os.fdopen(fd, "wb") as f:
-                pickle.dump(plan, f, protocol=pickle.HIGHEST_PROTOCOL)
-            code = "import sys; from gunbu.export.sheet_file import draw_sheet_file; draw_sheet_file(*sys.argv[1:])"
-            args = [name, str(pdf), str(png), lang, str(counts) if counts else ""]
-            self.proc = subprocess.Popen([sys.executable, "-c", code, *args], stdin=subprocess.DEVNULL)
-        except Exception:  # no second process here (e.g. a restricted sandbox): draw in finish()
-            self.proc = None
+        self.process: SheetProcess | None = None
+        if process is None and sheet_file.IN_SECOND_PROCESS:
+            process = SheetProcess()
+        if process is not None and process.send(plan, pdf, png, lang, counts):
+            self.process = process
 
     def finish(self) -> None:
-        try:
-            self._finish()
-        finally:
-            if self.plan_file is not None:
-                self.plan_file.unlink(missing_ok=True)
-
-    def _finish(self) -> None:
-        if self.proc is not None:
-            try:
-                self.proc.wait(timeout=300)
-            except subprocess.TimeoutExpired:
-                self.proc.kill()
-                self.proc.wait()
+        if self.process is not None:
+            code = self.process.wait(timeout_s=300)
             counted = self.counts is None or (self.counts / "counts.pdf").exists()
-            if self.proc.returncode == 0 and self.pdf.exists() and self.png.exists() and counted:
+            if code == 0 and self.pdf.exists() and self.png.exists() and counted:
                 return
         # matplotlib takes a second to import: only here when the second process could not draw it
         write_sheets(self.plan, self.pdf, self.png, self.lang, self.counts)
 
 
 def build_show(
-    song: Path, folder: Path, opts: ShowOptions, progress: Progress, audio: MidiRender | None = None
+    song: Path,
+    folder: Path,
+    opts: ShowOptions,
+    progress: Progress,
+    audio: MidiRender | None = None,
+    sheets: SheetProcess | None = None,
 ) -> list[str]:
     """Run every stage and write the output files into ``folder``; return the summary lines.
 
     ``audio``: the song's render already started (:func:`gunbu.export.audio.start_render`), else it
-    starts here; it is stopped when a stage fails.
+    starts here; it is stopped when a stage fails. ``sheets``: the formation sheet's process started
+    before the stages loaded (:class:`SheetProcess`), else one starts once the plan is made; it is
+    stopped when a stage fails.
     """
     audio = audio or start_render(song, folder, opts)
     try:
-        return _build(song, folder, opts, progress, audio)
+        return _build(song, folder, opts, progress, audio, sheets)
     except BaseException:
         if audio is not None:
             audio.cancel()
+        if sheets is not None:
+            sheets.stop()
         raise
 
 
 def _build(
-    song: Path, folder: Path, opts: ShowOptions, progress: Progress, audio: MidiRender | None
+    song: Path,
+    folder: Path,
+    opts: ShowOptions,
+    progress: Progress,
+    audio: MidiRender | None,
+    sheets: SheetProcess | None = None,
 ) -> list[str]:
     progress.start(8)
     music = _analysed(song, opts, progress)
@@ -134,7 +126,7 @@ def _build(
     # The formation sheet needs only the plan: draw it in a second process on the other core while
     # this one bakes and writes the scene (matplotlib is a second of every generate).
     counts = folder if "counts" in opts.exports else None
-    sheet = SheetWriter(plan, folder / "formations.pdf", folder / "formations.png", opts.lang, counts)
+    sheet = SheetWriter(plan, folder / "formations.pdf", folder / "formations.png", opts.lang, counts, sheets)
 
     baked = bake(plan, library, fps=opts.fps)
     progress.step(f"baked {baked.n_frames} frames at {opts.fps} fps")

@@ -31,16 +31,21 @@ def generate(song: Path, out_dir: Path | None, opts: ShowOptions, progress: Prog
     with show_folder(dest) as tmp:
         # A MIDI song's sound renders on another thread from here on (issue 16).
         from gunbu.export.audio import start_render
+        from gunbu.export.sheet_file import start_sheets
 
         audio = start_render(song, tmp, opts)
+        # The formation sheet's process loads matplotlib on the other core meanwhile (issue 16).
+        sheets = start_sheets()
         try:
             # The stages take a while to import: bad input and options have been refused before it.
             from gunbu.build import build_show
 
-            summary = build_show(song, tmp, opts, progress, audio)
+            summary = build_show(song, tmp, opts, progress, audio, sheets)
         except BaseException:
             if audio is not None:
                 audio.cancel()
+            if sheets is not None:
+                sheets.stop()
             raise
     for line in summary:
         progress.info(line)
