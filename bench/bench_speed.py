@@ -9,6 +9,8 @@
 2. Per step, in one process: CPU seconds of the imports (`python -X importtime` of gunbu.build) and of
    each stage of gunbu.build.build_show, so the fresh-process figure can be read; and the CPU of the
    formation sheet's second process alone (it runs beside the bake).
+   The sources are byte-compiled first, as a wheel's installation does (a checkout run with
+   PYTHONDONTWRITEBYTECODE=1 compiles every module again in every process).
 3. With sound: one fresh `gunbu generate SONG --dancers 7` (FluidSynth on one thread and
    LAME at quality 7, in a second process started before the stages load): wall seconds (target 8 s),
    CPU of every process (FluidSynth's too) and the MP3's size; the song's kept render is removed
@@ -52,6 +54,14 @@ def fresh_run(cmd: list[str]) -> tuple[float, float, float]:
     after = resource.getrusage(resource.RUSAGE_CHILDREN)
     cpu = (after.ru_utime - before.ru_utime) + (after.ru_stime - before.ru_stime)
     return wall, cpu, after.ru_maxrss / 1024
+
+
+def compile_sources() -> None:
+    """Byte-compile src/gunbu as an installed wheel is (pip compiles it on install). A checkout run
+    with PYTHONDONTWRITEBYTECODE=1 has no caches there and every fresh process compiled every module
+    it loaded again: about 0.3 s of CPU in the show's process, more over the sheet's and the sound's."""
+    subprocess.run([sys.executable, "-m", "compileall", "-q", str(REPO / "src" / "gunbu")], check=True,
+                   stdout=subprocess.DEVNULL)  # fmt: skip
 
 
 def import_cpu_s() -> float:
@@ -109,6 +119,7 @@ def main() -> None:
     ap.add_argument("--runs", type=int, default=5)
     ap.add_argument("--no-sound", action="store_true", help="skip the run with sound")
     args = ap.parse_args()
+    compile_sources()
     with tempfile.TemporaryDirectory(prefix="gunbu-bench-speed-") as tmp:
         if RWC_SONG.is_file():
             song, name = RWC_SONG, "RWC-MDB-P-2001 No. 4 (`RWC_P004.mid`, 241 s)"
