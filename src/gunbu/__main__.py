@@ -1,3 +1,3 @@
-from gunbu.cli import main
+from gunbu.cli import run
 
-raise SystemExit(main())
+run()

@@ -12,8 +12,10 @@ their value types in :mod:`gunbu.cli_args`.
 from __future__ import annotations
 
 import argparse
+import atexit
 import os
 import sys
+import threading
 import warnings
 from collections.abc import Callable, Sequence
 
@@ -181,5 +183,25 @@ def _main(argv: Sequence[str] | None) -> int:
         return 1
 
 
+def run() -> None:
+    """The ``gunbu`` program: :func:`main`, then the exit without the interpreter's teardown.
+
+    Freeing a show's objects one by one at exit took a quarter of a second of CPU after the last
+    file was written (RWC P004, 7 dancers, issue 16). The exit handlers still run (Ray's shutdown,
+    ``weakref.finalize``'s clean-ups) and the output streams are flushed; with another thread still
+    running, or with GUNBU_DEBUG set, the exit is the ordinary one.
+    """
+    code = main()
+    if threading.active_count() > 1 or os.environ.get("GUNBU_DEBUG"):
+        raise SystemExit(code)
+    atexit._run_exitfuncs()
+    for stream in (sys.stdout, sys.stderr):
+        try:
+            stream.flush()
+        except (OSError, ValueError):  # a closed pipe: nothing more can be said on it
+            pass
+    os._exit(code)
+
+
 if __name__ == "__main__":
-    raise SystemExit(main())
+    run()
