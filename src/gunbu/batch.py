@@ -118,12 +118,14 @@ def run_song(song: str, out: str, opts: dict[str, Any]) -> dict[str, Any]:
     """One song's show (the Ray task, also run in-process by tests): the manifest fields it knows."""
     # The show pipeline (2 s to import) is loaded by the process that runs a song, not by the CLI.
     import gunbu.build  # noqa: F401
+    import gunbu.forked
     from gunbu.export import sheet_file
     from gunbu.pipeline import generate
 
     # A Ray worker is a long-lived process: the formation sheet is drawn here (matplotlib is
     # imported once per worker) rather than in a second process spawned for every song.
     sheet_file.IN_SECOND_PROCESS = False
+    gunbu.forked.FORK_ALLOWED = False  # a Ray worker's own threads (gRPC) are not Python's to see
     d = dict(opts)
     d["stage"] = tuple(d["stage"]) if d.get("stage") else None
     for k in ("library_dir", "audio", "midi"):

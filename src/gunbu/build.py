@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+from functools import partial
 from pathlib import Path
 from typing import Any
 
@@ -21,6 +22,7 @@ from gunbu.export.sheet_file import SheetProcess, write_sheets
 from gunbu.export.vmd import write_camera_vmd, write_dancer_vmd, write_mmd_readme
 from gunbu.export.vrma import write_vrma
 from gunbu.fonts import missing_font_note
+from gunbu.forked import Forked
 from gunbu.formats import is_audio
 from gunbu.lighting import LightTrack, design_lights, export_cues
 from gunbu.lighting.qxw import export_qxw
@@ -136,8 +138,15 @@ def _build(
         lights = design_lights(plan, baked.energy_per_count, opts.seed)
     progress.step(f"lighting: {sum(len(t.cues) for t in lights)} cues on {len(lights)} spots")
 
-    files: dict[str, str] = {}
-    _write_scene(plan, baked, lights, folder, files, opts.exports)
+    # The dancers' files and the lighting's need nothing more: written by a forked child on the
+    # other core while this process writes the scene (gunbu.forked; here when it cannot fork).
+    beside = Forked(partial(_write_beside, plan, baked, lights, folder, opts.exports))
+    try:
+        write_glb(baked, plan, lights, folder / "scene.glb")
+        files: dict[str, str] = {"scene": "scene.glb", **beside.result()}
+    except BaseException:
+        beside.cancel()
+        raise
     extra = {"mmd": ", dancers/*.vmd and camera.vmd", "vrma": ", dancers/*.vrma"}
     progress.step("wrote scene.glb, dancers/*.bvh" + "".join(extra.get(k, "") for k in opts.exports))
 
@@ -145,9 +154,6 @@ def _build(
     files["formations"] = "formations.pdf"
     if counts is not None:
         files["counts"] = "counts.pdf"
-    if lights:
-        files["lights"] = export_cues(lights, folder).name
-        files["lights_qlc"] = export_qxw(lights, folder, plan.music.duration_s).name
     counted = ", the count sheets" if counts is not None else ""
     progress.step(f"wrote formations.pdf{counted}, the lighting cue list and the QLC+ workspace")
 
@@ -230,6 +236,25 @@ def _write_scene(
 ) -> None:
     write_glb(baked, plan, lights, folder / "scene.glb")
     files["scene"] = "scene.glb"
+    _write_dancers(plan, baked, folder, files, exports)
+
+
+def _write_beside(
+    plan: Plan, baked: BakedShow, lights: list[LightTrack], folder: Path, exports: tuple[str, ...]
+) -> dict[str, str]:
+    """The files written beside the scene (:class:`gunbu.forked.Forked`): the dancers' and the
+    lighting's; returns their ``files`` entries."""
+    files: dict[str, str] = {}
+    _write_dancers(plan, baked, folder, files, exports)
+    if lights:
+        files["lights"] = export_cues(lights, folder).name
+        files["lights_qlc"] = export_qxw(lights, folder, plan.music.duration_s).name
+    return files
+
+
+def _write_dancers(
+    plan: Plan, baked: BakedShow, folder: Path, files: dict[str, str], exports: tuple[str, ...] = ()
+) -> None:
     dancers = folder / "dancers"
     dancers.mkdir(exist_ok=True)  # the count sheets may be drawn into it already
     for k in range(plan.n_dancers):
