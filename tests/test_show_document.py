@@ -57,3 +57,42 @@ def test_formation_names_drop_the_placement_suffixes() -> None:
     assert formation_name("v~shift(+0.30,+0.00)") == "v"
     assert formation_name("hachi_point~mirror~shift(+0.00,-0.30)") == "hachi_point"
     assert formation_name("circle-12") == "circle-12"
+
+
+def test_the_compiled_validator_is_kept_and_a_damaged_copy_made_again(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    import fastjsonschema
+
+    from gunbu.show import document
+
+    monkeypatch.setenv("XDG_CACHE_HOME", str(tmp_path))
+    monkeypatch.delenv("GUNBU_NO_CACHE", raising=False)
+    reference = fastjsonschema.compile(document._schema())
+    bad = {"format": "gunbu.show/1", "seed": "x"}
+    document._compiled_validator.cache_clear()
+    try:
+        made = document._compiled_validator()
+        (kept,) = (tmp_path / "gunbu").glob("show-validator-*.marshal")
+        document._compiled_validator.cache_clear()
+        assert document._compiled_validator() is not made  # read back from the kept file
+        document._compiled_validator.cache_clear()
+        kept.write_bytes(b"not marshal data")
+        again = document._compiled_validator()  # made again from the schema
+        assert kept.read_bytes() != b"not marshal data"
+        for check in (made, again, reference):
+            with pytest.raises(fastjsonschema.JsonSchemaException) as exc:
+                check(bad)
+            assert exc.value.message == _message(reference, bad)
+    finally:
+        document._compiled_validator.cache_clear()
+
+
+def _message(check: object, doc: dict[str, object]) -> str:
+    import fastjsonschema
+
+    try:
+        check(doc)  # type: ignore[operator]
+    except fastjsonschema.JsonSchemaException as e:
+        return str(e.message)
+    return ""

@@ -6,7 +6,12 @@ order, no timestamps — the same input, options and seed give byte-identical fi
 
 from __future__ import annotations
 
+import hashlib
 import json
+import marshal
+import os
+import re
+import sys
 from functools import lru_cache
 from importlib import resources
 from pathlib import Path
@@ -37,7 +42,53 @@ def _schema() -> dict[str, Any]:
 
 @lru_cache(maxsize=1)
 def _compiled_validator() -> Any:
-    return fastjsonschema.compile(_schema())
+    """fastjsonschema's validator of the show schema. Generating and compiling its code is 0.07 s of
+    every run (issue 16): the compiled code is kept in the cache folder as a ``marshal`` file under
+    a SHA-256 of the schema and the fastjsonschema and Python versions (a damaged file is made
+    again; ``GUNBU_NO_CACHE=1`` turns it off)."""
+    schema_text = resources.files("gunbu.schemas").joinpath("show.schema.json").read_bytes()
+    key = hashlib.sha256(
+        b"\0".join([schema_text, fastjsonschema.VERSION.encode(), sys.version.encode()])
+    ).hexdigest()
+    kept = _cache_dir() / f"show-validator-{key[:24]}.marshal"
+    if not os.environ.get("GUNBU_NO_CACHE"):
+        try:
+            return _validator_from(marshal.loads(kept.read_bytes()))
+        except (OSError, ValueError, EOFError, TypeError, KeyError):
+            pass
+    source = fastjsonschema.compile_to_code(_schema())
+    first = re.search(r"^def (\w+)\(", source, re.MULTILINE)
+    if first is None:  # not the code fastjsonschema writes: its own compiled function
+        return fastjsonschema.compile(_schema())
+    code = compile(source + f"\n_VALIDATE = {first.group(1)}\n", "<show.schema.json>", "exec")
+    if not os.environ.get("GUNBU_NO_CACHE"):
+        _keep(kept, marshal.dumps(code))
+    return _validator_from(code)
+
+
+def _validator_from(code: Any) -> Any:
+    space: dict[str, Any] = {}
+    exec(code, space)  # noqa: S102 - fastjsonschema's code for our own schema, compiled above
+    return space["_VALIDATE"]
+
+
+def _cache_dir() -> Path:
+    base = os.environ.get("XDG_CACHE_HOME") or str(Path.home() / ".cache")
+    return Path(base) / "gunbu"
+
+
+def _keep(path: Path, data: bytes) -> None:
+    """Write ``path`` whole (a temporary file moved into place); a cache that cannot be written is skipped."""
+    tmp = path.with_name(f".{path.name}.tmp{os.getpid()}")
+    try:
+        path.parent.mkdir(parents=True, exist_ok=True)
+        tmp.write_bytes(data)
+        os.replace(tmp, path)
+        kept = sorted(path.parent.glob("show-validator-*.marshal"), key=lambda p: p.stat().st_mtime)
+        for old in kept[:-4]:  # other schemas' or versions' validators: the four newest stay
+            old.unlink(missing_ok=True)
+    except OSError:
+        tmp.unlink(missing_ok=True)
 
 
 def validate_document(doc: dict[str, Any]) -> None:
