@@ -46,3 +46,11 @@ def test_a_process_that_cannot_draw_leaves_the_sheet_to_this_process(tmp_path: P
     assert writer.process is None
     writer.finish()
     assert (tmp_path / "f.pdf").is_file() and (tmp_path / "f.png").is_file()
+
+
+def test_a_process_given_no_plan_ends_quietly_when_its_parent_closes_the_pipe(tmp_path: Path) -> None:
+    process = SheetProcess()
+    assert process.proc is not None and process.proc.stdin is not None
+    process.proc.stdin.close()  # what a parent killed before its plan leaves behind
+    assert process.proc.wait(timeout=120) == 0
+    assert not list(tmp_path.iterdir())

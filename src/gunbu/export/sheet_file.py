@@ -49,12 +49,13 @@ def serve() -> None:
         import gunbu.choreo.model  # noqa: F401 - the plan's classes, loaded while the parent plans
         import gunbu.export.counts  # noqa: F401
         import gunbu.export.sheet  # noqa: F401
+
+        line = sys.stdin.readline()
+        request = json.loads(line) if line.strip() else None
     except BaseException:  # drawn by the parent (finish() finds no file) and its error said there
         raise SystemExit(1) from None
-    line = sys.stdin.readline()
-    if not line.strip():
-        return
-    draw_sheet_file(*json.loads(line))
+    if request is not None:
+        draw_sheet_file(*request)
 
 
 def start_sheets() -> SheetProcess | None:
@@ -71,8 +72,10 @@ class SheetProcess:
         self.plan_file: Path | None = None
         code = "from gunbu.export.sheet_file import serve; serve()"
         try:
+            # Its own session: Ctrl-C is the parent's to handle (it stops this process), not a
+            # traceback from a child waiting on its stdin.
             self.proc: subprocess.Popen[bytes] | None = subprocess.Popen(
-                [sys.executable, "-c", code], stdin=subprocess.PIPE
+                [sys.executable, "-c", code], stdin=subprocess.PIPE, start_new_session=True
             )
         except OSError:  # no second process here (e.g. a restricted sandbox)
             self.proc = None
