@@ -1,64 +1,51 @@
-"""Work written beside the show's process by a forked child (issue 16): same files, errors as usual."""
+"""gunbu.forked: work in a forked second process, its results in shared arrays (issue 17)."""
 
 from __future__ import annotations
 
 import os
-from pathlib import Path
 
+import numpy as np
 import pytest
 
-from gunbu import forked
-from gunbu.demo import write_demo_song
-from gunbu.forked import Forked
-from gunbu.pipeline import ShowOptions, generate
+from gunbu.errors import InputError
+from gunbu.forked import Forked, can_fork, shared_array
 
-FAST = ShowOptions(dancers=4, seed=2, render_audio=False, no_audio=True, exports=("mmd",))
+needs_fork = pytest.mark.skipif(not can_fork(), reason="no fork here (not Linux, or other threads run)")
 
 
-def test_the_child_returns_its_value_and_does_its_work_there(tmp_path: Path) -> None:
-    marker = tmp_path / "pid"
+@needs_fork
+def test_what_the_child_writes_into_a_shared_array_is_seen_here() -> None:
+    out = shared_array((2, 1000), np.float64)
+    pids = shared_array((1,), np.int64)
 
-    def work() -> dict[str, int]:
-        marker.write_text(str(os.getpid()))
-        return {"n": 3}
+    def there() -> None:
+        out[1] = np.arange(1000)
+        pids[0] = os.getpid()
 
-    job = Forked(work)
-    assert job.pid is not None  # a test process has no other thread
-    assert job.result() == {"n": 3}
-    assert int(marker.read_text()) != os.getpid()
+    with Forked(there) as job:
+        out[0] = -1.0
+    assert job.pid > 0 and pids[0] == job.pid != os.getpid()
+    assert np.array_equal(out[1], np.arange(1000)) and (out[0] == -1.0).all()
 
 
-def test_a_failing_child_leaves_the_work_and_its_error_to_this_process() -> None:
-    calls: list[int] = []
+def test_a_child_that_fails_has_its_work_done_here() -> None:
+    done = shared_array((1,), np.int64)
+    here = os.getpid()
 
     def work() -> None:
-        calls.append(os.getpid())
-        raise ValueError("bad")
+        if os.getpid() != here:
+            os._exit(9)  # dies without a word
+        done[0] = os.getpid()
 
-    job = Forked(work)
-    with pytest.raises(ValueError, match="bad"):
-        job.result()
-    assert calls == [os.getpid()]  # the child's own call was in its copy of the list
-
-
-def test_cancel_stops_the_child() -> None:
-    job = Forked(lambda: __import__("time").sleep(30))
-    pid = job.pid
-    job.cancel()
-    assert job.pid is None and pid is not None
-    with pytest.raises(ChildProcessError):
-        os.waitpid(pid, 0)
+    with Forked(work):
+        pass
+    assert done[0] == here
 
 
-def test_a_show_forked_and_one_not_have_the_same_bytes(
-    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
-) -> None:
-    song = write_demo_song("paper1", tmp_path / "paper1.mid")
-    a = generate(song, tmp_path / "a", FAST)
-    monkeypatch.setattr(forked, "FORK_ALLOWED", False)
-    b = generate(song, tmp_path / "b", FAST)
-    names = sorted(p.relative_to(a).as_posix() for p in a.rglob("*") if p.is_file())
-    assert "dancers/01.bvh" in names and "lights.qxw" in names and "camera.vmd" in names
-    assert names == sorted(p.relative_to(b).as_posix() for p in b.rglob("*") if p.is_file())
-    for name in names:
-        assert (a / name).read_bytes() == (b / name).read_bytes(), name
+def test_an_input_error_in_the_child_is_raised_here_with_its_message() -> None:
+    def work() -> None:
+        raise InputError("out.bvh: cannot write the BVH file (disk full)")
+
+    with pytest.raises(InputError, match="disk full"):
+        with Forked(work):
+            pass

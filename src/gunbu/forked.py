@@ -1,96 +1,96 @@
-"""Work run beside the show's process on the other core, in a forked child (issue 16).
+"""Work done by a forked second process while this one does other work (issue 17: the second core).
 
-After the bake, the dancers' BVH files and the lighting's cue list and QLC+ workspace need only
-what the show's process already holds, and nothing else needs them: a forked child (which shares
-the baked arrays, copy-on-write) writes them while this process writes scene.glb. The child
-returns its small result (the ``files`` entries) as JSON through a pipe and leaves by
-``os._exit``, so the run's clean-ups (the temporary output folder) stay the parent's.
+A 20-minute show with 64 dancers is minutes of numpy work that splits by dancer: the bake's foot
+lock and the BVH files. :class:`Forked` runs one part in a child made by ``os.fork`` (it sees this
+process's memory as it was, without copying it) while the block it guards runs here, and waits for
+it when the block ends. What the child computes comes back through :func:`shared_array`s, made
+before the fork; a file it writes is simply there.
 
-Only where forking is safe and useful: Linux, and no other Python thread in the process (a thread
-holding a lock at the fork would leave it held in the child; with the sound rendering on a thread
-both cores are busy anyway). Anywhere else, and whenever the child fails, the work is done in this
-process, so its errors surface as usual.
+No fork where it is not Linux, or while another thread runs (the sound's render: forking a process
+with threads risks locks they hold, and the synthesiser has the other core then): the work is then
+done here when the block ends, the same numbers, one after the other. A child that fails with an
+``InputError`` (a file it cannot write) makes it raise here with the same message; one that fails
+otherwise or dies has its work done again here, so its partial results must be written over whole.
 """
 
 from __future__ import annotations
 
-import json
+import mmap
 import os
 import signal
 import sys
 import threading
 from collections.abc import Callable
-from typing import Any
+from types import TracebackType
 
-# False in a long-lived process with threads Python does not see (a Ray worker's gRPC threads).
-FORK_ALLOWED = True
+import numpy as np
+
+from gunbu.errors import InputError
+
+# The child's exit status for an InputError (its message follows through the pipe), and for anything else.
+_INPUT_ERROR = 3
+_FAILED = 4
 
 
 def can_fork() -> bool:
-    return FORK_ALLOWED and sys.platform.startswith("linux") and threading.active_count() == 1
+    """Whether :class:`Forked` makes a second process here (Linux, no other thread running)."""
+    return sys.platform == "linux" and threading.active_count() == 1
+
+
+def shared_array(shape: tuple[int, ...], dtype: type | np.dtype) -> np.ndarray:
+    """A zeroed array in memory shared with the children forked after it (anonymous ``mmap``), so
+    what a :class:`Forked` child writes into it is seen here; freed with the array."""
+    size = int(np.prod(shape)) * np.dtype(dtype).itemsize
+    if not can_fork() or size == 0:
+        return np.zeros(shape, dtype=dtype)
+    buffer = mmap.mmap(-1, size, flags=mmap.MAP_SHARED | mmap.MAP_ANONYMOUS)
+    return np.frombuffer(buffer, dtype=dtype).reshape(shape)
 
 
 class Forked:
-    """``work()`` (returning a JSON-able value) started in a forked child; :meth:`result` waits for
-    it, or runs ``work`` here when there was no child or it failed."""
+    """``work()`` in a forked child while the ``with`` block runs here (see the module docstring)."""
 
-    def __init__(self, work: Callable[[], Any]) -> None:
+    def __init__(self, work: Callable[[], object]) -> None:
         self.work = work
-        self.pid: int | None = None
-        self.fd: int | None = None
-        if can_fork():
-            self._start()
+        self.pid = 0
+        self._pipe = -1
 
-    def _start(self) -> None:
-        try:
-            r, w = os.pipe()
-        except OSError:
-            return
-        try:
-            pid = os.fork()
-        except OSError:
-            os.close(r)
-            os.close(w)
-            return
-        if pid == 0:  # the child: never returns into the parent's code
-            code = 1
+    def __enter__(self) -> Forked:
+        if not can_fork():
+            return self
+        read_fd, write_fd = os.pipe()
+        pid = os.fork()
+        if pid == 0:  # the child: work, say what went wrong, and leave without the parent's exit work
+            status = 0
             try:
-                os.close(r)
-                data = json.dumps(self.work()).encode("utf-8")
-                with os.fdopen(w, "wb") as out:
-                    out.write(data)
-                code = 0
-            except BaseException:  # redone by the parent, which reports the error
-                pass
+                os.close(read_fd)
+                self.work()
+            except InputError as e:
+                os.write(write_fd, str(e).encode("utf-8", "replace"))
+                status = _INPUT_ERROR
+            except BaseException:
+                status = _FAILED
             finally:
-                os._exit(code)
-        os.close(w)
-        self.pid, self.fd = pid, r
+                os._exit(status)
+        os.close(write_fd)
+        self.pid, self._pipe = pid, read_fd
+        return self
 
-    def result(self) -> Any:
-        if self.pid is not None and self.fd is not None:
-            chunks = []
-            with os.fdopen(self.fd, "rb") as f:
-                self.fd = None
-                chunks.append(f.read())
-            _, status = os.waitpid(self.pid, 0)
-            self.pid = None
-            if os.waitstatus_to_exitcode(status) == 0:
-                try:
-                    return json.loads(b"".join(chunks).decode("utf-8"))
-                except ValueError:
-                    pass
-        return self.work()
-
-    def cancel(self) -> None:
-        """Stop the child (the run failed or was interrupted)."""
-        if self.fd is not None:
-            os.close(self.fd)
-            self.fd = None
-        if self.pid is not None:
-            try:
-                os.kill(self.pid, signal.SIGKILL)
-            except OSError:
-                pass
-            os.waitpid(self.pid, 0)
-            self.pid = None
+    def __exit__(
+        self, kind: type[BaseException] | None, value: BaseException | None, tb: TracebackType | None
+    ) -> None:
+        if not self.pid:
+            if kind is None:
+                self.work()
+            return
+        if kind is not None:  # the block failed: the child's work is not wanted
+            os.kill(self.pid, signal.SIGKILL)
+        with os.fdopen(self._pipe, "rb") as pipe:
+            message = pipe.read().decode("utf-8", "replace")
+        status = os.waitstatus_to_exitcode(os.waitpid(self.pid, 0)[1])
+        if kind is not None:
+            return
+        if status == _INPUT_ERROR:
+            raise InputError(message)
+        if status != 0:
+            self.work()
