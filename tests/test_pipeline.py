@@ -78,3 +78,23 @@ def test_failed_run_leaves_no_folder_and_no_temporary_files(tmp_path: Path) -> N
     with pytest.raises(GunbuError):
         generate(bad, tmp_path / "out", FAST)
     assert sorted(p.name for p in tmp_path.iterdir()) == ["bad.mid"]
+
+
+def test_a_show_written_with_forked_children_and_one_without_have_the_same_files(
+    paper1: Path, tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    """The BVH files, the cue list and the QLC+ workspace are written by forked children beside the
+    scene (issue 16); where there is no fork the show's process writes them, the same bytes."""
+    from dataclasses import replace
+
+    from gunbu import forked
+
+    opts = replace(FAST, exports=("mmd",))
+    a = generate(paper1, tmp_path / "a", opts)
+    monkeypatch.setattr(forked, "can_fork", lambda: False)
+    b = generate(paper1, tmp_path / "b", opts)
+    names = sorted(p.relative_to(a).as_posix() for p in a.rglob("*") if p.is_file())
+    assert {"lights.csv", "lights.qxw", "dancers/01.bvh", "camera.vmd"} <= set(names)
+    assert names == sorted(p.relative_to(b).as_posix() for p in b.rglob("*") if p.is_file())
+    for name in names:
+        assert (a / name).read_bytes() == (b / name).read_bytes(), name

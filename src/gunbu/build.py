@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from contextlib import nullcontext
+from functools import partial
 from pathlib import Path
 from typing import Any
 
@@ -21,8 +23,11 @@ from gunbu.export.sheet_file import SheetProcess, write_sheets
 from gunbu.export.vmd import write_camera_vmd, write_dancer_vmd, write_mmd_readme
 from gunbu.export.vrma import write_vrma
 from gunbu.fonts import missing_font_note
+from gunbu.forked import Forked
 from gunbu.formats import is_audio
 from gunbu.lighting import LightTrack, design_lights, export_cues
+from gunbu.lighting.export import FILENAME as CUES_FILE
+from gunbu.lighting.qxw import FILENAME as QXW_FILE
 from gunbu.lighting.qxw import export_qxw
 from gunbu.motion import Library
 from gunbu.music import MusicAnalysis, analyze, analyze_with_midi
@@ -137,7 +142,11 @@ def _build(
     progress.step(f"lighting: {sum(len(t.cues) for t in lights)} cues on {len(lights)} spots")
 
     files: dict[str, str] = {}
-    _write_scene(plan, baked, lights, folder, files, opts.exports)
+    # The cue list and the QLC+ workspace need only the lights: a forked child writes them while
+    # this process writes the scene (issue 16; here when there is no fork, gunbu.forked).
+    light_files = partial(_write_light_files, lights, folder, plan.music.duration_s)
+    with Forked(light_files) if lights else nullcontext():
+        _write_scene(plan, baked, lights, folder, files, opts.exports)
     extra = {"mmd": ", dancers/*.vmd and camera.vmd", "vrma": ", dancers/*.vrma"}
     progress.step("wrote scene.glb, dancers/*.bvh" + "".join(extra.get(k, "") for k in opts.exports))
 
@@ -146,8 +155,7 @@ def _build(
     if counts is not None:
         files["counts"] = "counts.pdf"
     if lights:
-        files["lights"] = export_cues(lights, folder).name
-        files["lights_qlc"] = export_qxw(lights, folder, plan.music.duration_s).name
+        files["lights"], files["lights_qlc"] = CUES_FILE, QXW_FILE
     counted = ", the count sheets" if counts is not None else ""
     progress.step(f"wrote formations.pdf{counted}, the lighting cue list and the QLC+ workspace")
 
@@ -218,6 +226,12 @@ def show_options_entry(opts: ShowOptions, plan: Plan) -> dict[str, Any]:
         "exports": sorted(opts.exports),
         "lang": opts.lang,
     }
+
+
+def _write_light_files(lights: list[LightTrack], folder: Path, duration_s: float) -> None:
+    """lights.csv and lights.qxw in ``folder`` (named :data:`CUES_FILE` and :data:`QXW_FILE`)."""
+    export_cues(lights, folder)
+    export_qxw(lights, folder, duration_s)
 
 
 def _write_scene(
