@@ -118,6 +118,7 @@ def run_song(song: str, out: str, opts: dict[str, Any]) -> dict[str, Any]:
     """One song's show (the Ray task, also run in-process by tests): the manifest fields it knows."""
     # The show pipeline (2 s to import) is loaded by the process that runs a song, not by the CLI.
     import gunbu.build  # noqa: F401
+    from gunbu import forked
     from gunbu.export import sheet_file
     from gunbu.pipeline import generate
 
@@ -130,6 +131,7 @@ def run_song(song: str, out: str, opts: dict[str, Any]) -> dict[str, Any]:
         d[k] = _path(d.get(k))
     options = ShowOptions(**d)
     t0 = time.perf_counter()
+    could_fork, forked.FORK_ALLOWED = forked.FORK_ALLOWED, False  # a Ray worker's gRPC threads
     try:
         generate(Path(song), Path(out), options, Progress(quiet=True))
         status, error = "ok", None
@@ -137,6 +139,8 @@ def run_song(song: str, out: str, opts: dict[str, Any]) -> dict[str, Any]:
         status, error = "failed", str(e)
     except Exception as e:  # a bug: reported for this song, the others go on
         status, error = "failed", f"internal error: {type(e).__name__}: {' '.join(str(e).split())[:300]}"
+    finally:
+        forked.FORK_ALLOWED = could_fork
     return {"status": status, "seconds": round(time.perf_counter() - t0, 3), "error": error}
 
 

@@ -32,9 +32,14 @@ _INPUT_ERROR = 3
 _FAILED = 4
 
 
+# False in a long-lived process with threads Python does not see (a Ray worker's gRPC threads: a
+# lock one of them holds at the fork would stay held in the child); gunbu.batch sets it in its tasks.
+FORK_ALLOWED = True
+
+
 def can_fork() -> bool:
     """Whether :class:`Forked` makes a second process here (Linux, no other thread running)."""
-    return sys.platform == "linux" and threading.active_count() == 1
+    return FORK_ALLOWED and sys.platform == "linux" and threading.active_count() == 1
 
 
 def shared_array(shape: tuple[int, ...], dtype: type | np.dtype) -> np.ndarray:

@@ -151,3 +151,15 @@ def test_a_bad_batch_option_is_one_line_before_ray_starts(tmp_path: Path) -> Non
     assert run.returncode == 2
     assert run.stderr.count("\n") == 1 and run.stderr.startswith("gunbu: error:") and "polka" in run.stderr
     assert not (tmp_path / "o").exists()
+
+
+def test_a_batch_task_does_not_fork(tmp_path: Path, monkeypatch) -> None:
+    # A Ray worker runs gRPC threads Python's threading cannot see: no fork inside a task, and the
+    # process's setting is back afterwards (tests run tasks in this process).
+    from gunbu import forked, pipeline
+
+    seen = []
+    monkeypatch.setattr(pipeline, "generate", lambda *a, **k: seen.append(forked.FORK_ALLOWED))
+    before = forked.FORK_ALLOWED
+    row = batch.run_song(str(tmp_path / "song.mid"), str(tmp_path / "out"), batch.options_dict(ShowOptions()))
+    assert row["status"] == "ok" and seen == [False] and forked.FORK_ALLOWED == before
