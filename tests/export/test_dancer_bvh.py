@@ -75,7 +75,9 @@ def test_dancers_of_one_pose_are_written_as_one_at_a_time(tmp_path: Path) -> Non
     rot[2, :, knee] = Rotation.from_euler(
         "x", np.linspace(0, 40, baked.n_frames)[:, None], degrees=True
     ).as_quat()
-    baked = dataclasses.replace(baked, rotations=rot, pose_of=np.array([0, 1, 0, 3]))
+    root = baked.root_pos.copy()
+    root[3, :, 0] += 12.0  # 1,200 cm: beyond the table of texts, written from the values whole
+    baked = dataclasses.replace(baked, root_pos=root, rotations=rot, pose_of=np.array([0, 1, 0, 3]))
     paths = write_dancer_bvhs(baked, [tmp_path / f"all_{k}.bvh" for k in range(4)])
     for k, path in enumerate(paths):
         alone = write_dancer_bvh(baked, k, tmp_path / f"one_{k}.bvh")

@@ -354,3 +354,16 @@ def test_the_writer_and_reader_agree_at_the_ends_of_the_frame_time_range(tmp_pat
     bvh.write_bvh(tmp_path / "x.bvh", SKELETON, root, rot, fps)
     skel, _ = bvh.read_bvh(tmp_path / "x.bvh")
     assert skel.fps == pytest.approx(fps)
+
+
+def test_number_words_side_by_side_are_the_text_of_the_whole_table() -> None:
+    from gunbu.motion.bvh_writer import number_words, words_text
+
+    rng = np.random.default_rng(4)
+    values = np.round(rng.normal(0.0, 300.0, (50, 7)), 3)
+    values[0] = [0.0, -0.0, -0.004, 0.005, 999.994, -999.99, 12.5]
+    left, right = number_words(values[:, :3], 2), number_words(values[:, 3:], 2)
+    assert left is not None and right is not None
+    assert words_text(np.concatenate([left, right], axis=1)) == bvh.format_numbers(values, 2)
+    assert number_words(np.array([[1000.0]]), 2) is None  # 100,000 hundredths: beyond the table
+    assert number_words(values, 5) is None

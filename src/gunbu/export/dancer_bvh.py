@@ -11,15 +11,41 @@ from gunbu.errors import InputError
 from gunbu.forked import Forked
 from gunbu.motion import SKELETON
 from gunbu.motion.bvh import write_bvh
-from gunbu.motion.bvh_writer import euler_degrees
+from gunbu.motion.bvh_writer import CM_PER_M, _depth_first, euler_degrees, number_words
 from gunbu.show import BakedShow
 from gunbu.show.bake import SHARED_JOINTS
 
 # Hundredths of a centimetre and of a degree are far below what a viewer or a rig can show, and keep
 # seven dancers' four-minute files near 20 MB instead of 34 MB at six decimals.
 BVH_DECIMALS = 2
-_SHARED = np.array(sorted(SHARED_JOINTS))
-_OWN = np.array(sorted(set(range(SKELETON.n_joints)) - SHARED_JOINTS))
+
+
+def _runs(joints: set[int] | frozenset[int]) -> tuple[tuple[int, int], ...]:
+    """The joints as runs [start, stop) of consecutive numbers: slices copy faster than index lists."""
+    out: list[tuple[int, int]] = []
+    for j in sorted(joints):
+        if out and out[-1][1] == j:
+            out[-1] = (out[-1][0], j + 1)
+        else:
+            out.append((j, j + 1))
+    return tuple(out)
+
+
+_SHARED = _runs(SHARED_JOINTS)
+_OWN = _runs(set(range(SKELETON.n_joints)) - SHARED_JOINTS)
+
+
+def _gather(a: np.ndarray, runs: tuple[tuple[int, int], ...]) -> np.ndarray:
+    """``a[:, joints]`` of the joints in ``runs``."""
+    return np.concatenate([a[:, start:stop] for start, stop in runs], axis=1)
+
+
+def _scatter(out: np.ndarray, runs: tuple[tuple[int, int], ...], values: np.ndarray, offset: int = 0) -> None:
+    """``out[:, offset + joints] = values`` of the joints in ``runs``."""
+    at = 0
+    for start, stop in runs:
+        out[:, offset + start : offset + stop] = values[:, at : at + stop - start]
+        at += stop - start
 
 
 def write_dancer_bvh(baked: BakedShow, dancer: int, path: str | Path) -> Path:
@@ -35,24 +61,47 @@ def write_dancer_bvh(baked: BakedShow, dancer: int, path: str | Path) -> Path:
 def write_dancer_bvhs(baked: BakedShow, paths: Sequence[str | Path]) -> list[Path]:
     """Every dancer's :func:`write_dancer_bvh` (``paths`` in dancer order), the same files: dancers of
     one pose (``BakedShow.pose_of``) share the rotations of every joint but the legs, whose Euler
-    angles are worked out once per pose (issue 17)."""
+    angles and their texts are worked out once per pose (issue 17)."""
     n = int(baked.root_pos.shape[0])
     if len(paths) != n:
         raise InputError(f"{len(paths)} BVH paths for {n} dancers")
-    if baked.pose_of is None:
+    if baked.pose_of is None or _depth_first(SKELETON.parents) != list(range(SKELETON.n_joints)):
         return [write_dancer_bvh(baked, k, p) for k, p in enumerate(paths)]
     out: list[Path] = [Path(p) for p in paths]
     poses: dict[int, list[int]] = {}
     for k, pose in enumerate(baked.pose_of.tolist()):
         poses.setdefault(int(pose), []).append(k)
-    euler = np.empty((baked.n_frames, SKELETON.n_joints, 3))
+    fps = float(baked.fps)
     for first, members in poses.items():
-        euler[:, _SHARED] = euler_degrees(baked.rotations[first][:, _SHARED])
+        shared_euler = euler_degrees(_gather(baked.rotations[first], _SHARED))
+        shared = number_words(shared_euler, BVH_DECIMALS)
         for k in members:
-            rot = baked.rotations[k]
-            euler[:, _OWN] = euler_degrees(rot[:, _OWN])
-            write_bvh(out[k], SKELETON, baked.root_pos[k], rot, float(baked.fps), BVH_DECIMALS, euler=euler)
+            rot, root = baked.rotations[k], baked.root_pos[k]
+            own = euler_degrees(_gather(rot, _OWN))
+            words = _words(shared, own, np.asarray(root, dtype=float) * CM_PER_M)
+            if words is not None:
+                write_bvh(out[k], SKELETON, root, rot, fps, BVH_DECIMALS, words=words)
+                continue
+            # A value beyond the table of texts: the values written whole.
+            euler = np.empty((baked.n_frames, SKELETON.n_joints, 3))
+            _scatter(euler, _SHARED, shared_euler)
+            _scatter(euler, _OWN, own)
+            write_bvh(out[k], SKELETON, root, rot, fps, BVH_DECIMALS, euler=euler)
     return out
+
+
+def _words(shared: np.ndarray | None, own: np.ndarray, root_cm: np.ndarray) -> np.ndarray | None:
+    """A dancer's MOTION rows as :func:`number_words` (F, 3 + 3J): its root's and its own joints'
+    words with the pose's ``shared`` ones; None when any is beyond the table."""
+    own_words = number_words(own, BVH_DECIMALS)
+    root_words = number_words(root_cm, BVH_DECIMALS)
+    if shared is None or own_words is None or root_words is None:
+        return None
+    words = np.empty((len(root_cm), 1 + SKELETON.n_joints, 3), dtype=np.uint64)
+    words[:, 0] = root_words
+    _scatter(words, _SHARED, shared, offset=1)
+    _scatter(words, _OWN, own_words, offset=1)
+    return words.reshape(len(root_cm), -1)
 
 
 def background_bvhs(baked: BakedShow, paths: Sequence[str | Path]) -> Forked:

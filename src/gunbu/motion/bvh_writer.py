@@ -159,13 +159,35 @@ def _table(decimals: int) -> np.ndarray:
 
 
 def _by_table(scaled: np.ndarray, negative: np.ndarray, n_cols: int, decimals: int) -> bytes:
-    """:func:`format_numbers` of magnitudes ``scaled`` (all under ``_TABLE_LIMIT``): each value's word
-    looked up, the row ends made newlines, the NUL bytes before each text left out."""
+    """:func:`format_numbers` of magnitudes ``scaled`` (all under ``_TABLE_LIMIT``)."""
     code = scaled.astype(np.intp)
     code += negative * _TABLE_LIMIT
-    out = _table(decimals)[code]
-    out.view(np.uint8).reshape(-1, n_cols, 8)[:, -1, 7] = ord("\n")
-    value: bytes = out.tobytes().translate(None, b"\0")
+    return words_text(_table(decimals)[code].reshape(-1, n_cols))
+
+
+def number_words(values: np.ndarray, decimals: int) -> np.ndarray | None:
+    """Each value's text of :func:`format_numbers` as one 8-byte word (NUL bytes, the text, a
+    space), an array of the values' shape; None when a value is beyond the table (or not finite).
+    Words of the columns of a table laid side by side are :func:`words_text` of the whole table."""
+    v = np.asarray(values, dtype=float)
+    if v.size == 0 or not 0 <= decimals <= _TABLE_DECIMALS:
+        return None
+    scaled = np.rint(v * 10.0**decimals)
+    negative = scaled < 0
+    np.abs(scaled, out=scaled)
+    if not float(scaled.max()) < _TABLE_LIMIT:
+        return None
+    code = scaled.astype(np.intp)
+    code += negative * _TABLE_LIMIT
+    words: np.ndarray = _table(decimals)[code]
+    return words
+
+
+def words_text(words: np.ndarray) -> bytes:
+    """The text of rows (rows, columns) of :func:`number_words`: each row's last space made a
+    newline (in ``words`` itself), the NUL bytes before each text left out."""
+    words.view(np.uint8).reshape(*words.shape, 8)[:, -1, 7] = ord("\n")
+    value: bytes = words.tobytes().translate(None, b"\0")
     return value
 
 
@@ -225,7 +247,7 @@ def format_bvh(
     zeros dropped; see :func:`format_numbers`. Leaf joints get the End Sites ``end_sites_m`` names
     (Gunbu's skeleton's by default), the others their bone continued.
     """
-    return _bvh_bytes(skeleton, root_pos, rotations, fps, decimals, end_sites_m).decode("ascii")
+    return b"".join(_bvh_bytes(skeleton, root_pos, rotations, fps, decimals, end_sites_m)).decode("ascii")
 
 
 def _bvh_bytes(
@@ -236,7 +258,9 @@ def _bvh_bytes(
     decimals: int,
     end_sites_m: Mapping[str, Sequence[float]] = END_SITES_M,
     euler: np.ndarray | None = None,
-) -> bytes:
+    words: np.ndarray | None = None,
+) -> tuple[bytes, bytes]:
+    """The BVH file's HIERARCHY and MOTION header, and its MOTION rows."""
     root_pos = np.asarray(root_pos, dtype=float)
     rotations = np.asarray(rotations)
     if not np.issubdtype(rotations.dtype, np.floating):
@@ -294,14 +318,19 @@ def _bvh_bytes(
         lines.append("\t" * depth[done] + "}")
 
     n_frames = root_pos.shape[0]
+    lines += ["MOTION", f"Frames: {n_frames}", f"Frame Time: {1.0 / fps:.7f}"]
+    header = ("\n".join(lines) + "\n").encode("ascii")
+    if words is not None:  # the MOTION rows' number_words, already worked out
+        if words.shape != (n_frames, 3 + 3 * n_joints) or words.dtype != np.uint64:
+            raise InputError(f"write_bvh: MOTION words of shape {words.shape} for {n_frames} frames")
+        return header, words_text(words)
     if euler is None:
         euler = euler_degrees(rotations)
     elif euler.shape != (n_frames, n_joints, 3):
         raise InputError(f"write_bvh: Euler angles of shape {euler.shape} for {rotations.shape} rotations")
     ordered = euler if order == list(range(n_joints)) else euler[:, order]
     values = np.concatenate([root_pos * CM_PER_M, ordered.reshape(n_frames, -1)], axis=1)
-    lines += ["MOTION", f"Frames: {n_frames}", f"Frame Time: {1.0 / fps:.7f}"]
-    return ("\n".join(lines) + "\n").encode("ascii") + format_numbers(values, int(decimals))
+    return header, format_numbers(values, int(decimals))
 
 
 def euler_degrees(rotations: np.ndarray) -> np.ndarray:
@@ -324,6 +353,7 @@ def write_bvh(
     fps: float,
     decimals: int = 6,
     euler: np.ndarray | None = None,
+    words: np.ndarray | None = None,
 ) -> Path:
     """Write a motion on ``skeleton`` as BVH: centimetres, y up, root ``hips``, frame time ``1/fps``.
 
@@ -331,13 +361,16 @@ def write_bvh(
     ``decimals`` decimals (2 is a hundredth of a centimetre and of a degree, plenty for dance). Written
     to a temporary file and moved into place, so a failed write never leaves half a file.
     ``euler``: the rotations' :func:`euler_degrees` (T, J, 3) when already known (dancers sharing
-    joints compute them once).
+    joints compute them once); ``words``: the MOTION rows as :func:`number_words` (T, 3 + 3J) of the
+    values at ``decimals``, joints in depth-first order, when already known (then written as given).
     """
     path = Path(path)
-    data = _bvh_bytes(skeleton, root_pos, rotations, fps, decimals, euler=euler)
+    header, rows = _bvh_bytes(skeleton, root_pos, rotations, fps, decimals, euler=euler, words=words)
     tmp = path.with_name(f".{path.name}.tmp{os.getpid()}")
     try:
-        tmp.write_bytes(data)
+        with open(tmp, "wb") as f:
+            f.write(header)
+            f.write(rows)
         os.replace(tmp, path)
     except OSError as e:
         tmp.unlink(missing_ok=True)
