@@ -320,17 +320,30 @@ def _bvh_bytes(
     n_frames = root_pos.shape[0]
     lines += ["MOTION", f"Frames: {n_frames}", f"Frame Time: {1.0 / fps:.7f}"]
     header = ("\n".join(lines) + "\n").encode("ascii")
+    return header, _rows(root_pos, rotations, order, int(decimals), euler, words)
+
+
+def _rows(
+    root_pos: np.ndarray,
+    rotations: np.ndarray,
+    order: list[int],
+    decimals: int,
+    euler: np.ndarray | None,
+    words: np.ndarray | None,
+) -> bytes:
+    """The MOTION rows of :func:`_bvh_bytes`: from ``words`` when given, else from the values."""
+    n_frames, n_joints = rotations.shape[0], rotations.shape[1]
     if words is not None:  # the MOTION rows' number_words, already worked out
         if words.shape != (n_frames, 3 + 3 * n_joints) or words.dtype != np.uint64:
             raise InputError(f"write_bvh: MOTION words of shape {words.shape} for {n_frames} frames")
-        return header, words_text(words)
+        return words_text(words)
     if euler is None:
         euler = euler_degrees(rotations)
     elif euler.shape != (n_frames, n_joints, 3):
         raise InputError(f"write_bvh: Euler angles of shape {euler.shape} for {rotations.shape} rotations")
     ordered = euler if order == list(range(n_joints)) else euler[:, order]
     values = np.concatenate([root_pos * CM_PER_M, ordered.reshape(n_frames, -1)], axis=1)
-    return header, format_numbers(values, int(decimals))
+    return format_numbers(values, decimals)
 
 
 def euler_degrees(rotations: np.ndarray) -> np.ndarray:
