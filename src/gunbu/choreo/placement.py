@@ -366,7 +366,9 @@ def _place_canon(
         )
         chain = " → ".join(str(k + 1) for k, _ in got)
         first_in = got[0][1]
-        late = f", from count {first_in}" if first_in != o else ""
+        # Every wave names its first count, so waves of one phrase that overlap stay apart in
+        # show.json (the moves of one chain share their reason; gunbu.metrics.staging.canon_report).
+        late = f", from count {first_in}"
         why = (
             f"{what}: {d.canon_move} passed along the dancers {direction} ({chain}){late}, "
             f"{delay} count{'s' if delay > 1 else ''} apart at {ctx.music.tempo_bpm:.0f} BPM (canon, METHOD §3.2(2))"
