@@ -178,3 +178,45 @@ def test_a_crowd_beyond_the_window_limit_still_changes_formation() -> None:
     p = plan(music, 2 * WINDOWS.max_dancers, build_test_library(), Stage(width_m=16.0, depth_m=12.0), 0)
     assert len(p.formations) > 1
     assert all(int(t.transition.crossings) == 0 for t in p.transitions)
+
+
+def test_a_forward_line_features_its_centre_with_the_group_stepping_back(stage) -> None:  # noqa: ANN001
+    from gunbu.choreo.staging import stepped_out
+    from gunbu.stage import Formation
+
+    # a line brought far downstage for the chorus: the centre dancer can step out in front (a long
+    # travel from upstage) or stay at the front while the group steps back behind them
+    line = Formation("line", "line", np.array([[-3.6, 2.2], [-2.4, 2.2], [0.0, 2.2], [2.4, 2.2], [3.6, 2.2]]))
+    fwd, who = stepped_out(line, stage, 0.9)
+    back, who_back = stepped_out(line, stage, 0.9, group_back=True)
+    assert who == who_back == [2]
+    assert fwd.positions[2, 1] == pytest.approx(3.1) and fwd.positions[0, 1] == pytest.approx(2.2)
+    assert back.positions[2, 1] == pytest.approx(2.2) and back.positions[0, 1] == pytest.approx(1.3)
+    assert "~featured" in back.name and not hidden_mask(back.positions, stage).any()
+
+
+def test_overlapping_canon_waves_keep_their_own_reason(test_library, stage) -> None:  # noqa: ANN001
+    # 12 dancers, a phrase every 4 counts: the waves overlap (a chain is longer than 4 counts); each
+    # wave's moves share one reason, so show.json's canon report reads each chain in stage order
+    from gunbu.metrics import staging
+
+    rep = Repetition(4, "melody", tuple(range(16, 48, 4)), (0.0, 1.0, 2.0, 3.0))
+    m = make_music(107, [("intro", 16), ("A", 32), ("B", 16)], repetitions=[rep])
+    p = plan(m, 12, test_library, stage, seed=0)
+    waves: dict[str, set[int]] = {}
+    for s in p.slots:
+        if s.role == "canon":
+            waves.setdefault(s.reason, set()).add(s.dancer)
+    assert len(waves) >= 2
+    from gunbu.show.document import _plan_entries
+
+    doc = _plan_entries(p)
+    doc["stage"] = {
+        "width_m": stage.width_m,
+        "depth_m": stage.depth_m,
+        "min_spacing_m": stage.min_spacing_m,
+        "body_radius_m": stage.body_radius_m,
+    }
+    report = staging.canon_report(doc)
+    assert report and all(c["stage_order"] for c in report)
+    assert {c["offset_counts"] for c in report} <= {1.0, 2.0, 4.0}

@@ -66,12 +66,16 @@ def acceptable(tr: Transition, stage: Stage) -> bool:
     )
 
 
-def stepped_out(f: Formation, stage: Stage, step_m: float) -> tuple[Formation, list[int]] | None:
+def stepped_out(
+    f: Formation, stage: Stage, step_m: float, group_back: bool = False
+) -> tuple[Formation, list[int]] | None:
     """``f`` with its front-centre place (or, in a group without one, its front-centre mirror pair: a
     featured duo) moved ``step_m`` further downstage: the featured dancers step out of the group, which
     frames them. Where the front of the stage leaves less than the step, the group steps back (as far
-    as the back of the stage allows) to make the room. With the places that stepped out; None when
-    there is no such place or no room."""
+    as the back of the stage allows) to make the room. With ``group_back`` the featured dancers stay at
+    the formation's front and the group steps back by the step instead (the shorter travel where the
+    formation already stands forward). With the places that stepped out; None when there is no such
+    place or no room."""
     places = list(front_centre_places(f.positions, stage))
     if not places:
         return None
@@ -82,7 +86,7 @@ def stepped_out(f: Formation, stage: Stage, step_m: float) -> tuple[Formation, l
     others = p[rest, 1]
     front = max(float(p[places[0], 1]), float(others.max()) if len(others) else -np.inf)
     # Out in front of everybody, by a step where the stage has room (by half a step at least).
-    z = min(stage.half_z_m, front + step_m)
+    z = min(stage.half_z_m, front + (0.0 if group_back and len(others) else step_m))
     if len(others):
         back = min(step_m - (z - float(others.max())), float(others.min()) + stage.half_z_m)
         if back > 1e-9:
@@ -91,7 +95,10 @@ def stepped_out(f: Formation, stage: Stage, step_m: float) -> tuple[Formation, l
             return None
     p[places, 1] = z
     g: Formation | None = Formation(
-        f"{f.name}~featured", f.shape, p, frozenset(f.families - {"fb_symmetric"})
+        f"{f.name}~featured{'~group-back' if group_back else ''}",
+        f.shape,
+        p,
+        frozenset(f.families - {"fb_symmetric"}),
     )
     # Nearer the house the featured dancers' shadows widen: the rows behind open their windows again.
     g = windows_opened(g, stage) if g is not None and hidden_mask(p, stage).any() else g
@@ -122,18 +129,26 @@ def step_out_in_place(
     """The front-centre dancer (or duo) of ``f`` stepping out where the group stands (the group
     stepping back where the front of the stage is short): the change, the dancers and the reason;
     None when that breaks a guarantee or is out of ``reach_m``."""
-    out = stepped_out(f, stage, rules.formation.audience.featured_step_m)
-    if out is None or "~featured" in f.name:
+    if "~featured" in f.name:
         return None
-    g, places = out
     here = np.asarray(f.positions, dtype=float)
-    tr = plan_transition(here, [g], stage, shift_m=0.0)
-    if not acceptable(tr, stage) or float(tr.longest_distance_m) > reach_m:
-        return None
-    who = _standing_on(tr.end, g.positions[places])
-    if not who:
-        return None
-    return tr, who, f"{_names(who)} featured: step out front centre where the group stands, which frames them"
+    for back in (False, True):
+        out = stepped_out(f, stage, rules.formation.audience.featured_step_m, group_back=back)
+        if out is None:
+            continue
+        g, places = out
+        tr = plan_transition(here, [g], stage, shift_m=0.0)
+        if not acceptable(tr, stage) or float(tr.longest_distance_m) > reach_m:
+            continue
+        who = _standing_on(tr.end, g.positions[places])
+        if who:
+            how = ", the group stepping back" if back else ""
+            return (
+                tr,
+                who,
+                f"{_names(who)} featured: step out front centre where the group stands{how}, which frames them",
+            )
+    return None
 
 
 class Centre:
@@ -156,13 +171,16 @@ class Centre:
         near = np.linalg.norm(here - place_xz, axis=1)
         return sorted(range(len(here)), key=lambda k: (int(count[k]), int(self.held[k]), float(near[k]), k))
 
-    def _centre_places(self, f: Formation, stage: Stage, featured: bool) -> tuple[Formation, list[int]]:
-        """The formation (stepped out for a featured dancer) and its front-centre place(s)."""
-        if featured:
-            out = stepped_out(f, stage, self.step_m)
-            if out is not None:
-                return out
-        return f, list(front_centre_places(f.positions, stage))
+    def _centre_places(self, f: Formation, stage: Stage, featured: bool) -> list[tuple[Formation, list[int]]]:
+        """The formation with its front-centre place(s): for a featured dancer stepped out in front,
+        else with the group stepped back behind them (the shorter travel where ``f`` stands forward),
+        else as it is."""
+        out = []
+        for back in (False, True) if featured else ():
+            got = stepped_out(f, stage, self.step_m, group_back=back)
+            if got is not None and not any(np.allclose(got[0].positions, g.positions) for g, _ in out):
+                out.append(got)
+        return out or [(f, list(front_centre_places(f.positions, stage)))]
 
     def rotate(
         self,
@@ -181,9 +199,7 @@ class Centre:
         now = now_at[0] if now_at else None
         forms = []
         for f in [tr.formation, *[o for o in others if o.pattern != tr.formation.pattern]]:
-            g, places = self._centre_places(f, stage, featured)
-            if places:
-                forms.append((g, places))
+            forms += [(g, places) for g, places in self._centre_places(f, stage, featured) if places]
         if not forms:
             return tr, (), ""
         g0, p0 = forms[0]
@@ -205,10 +221,11 @@ class Centre:
                     else f" (in {g.name} rather than {tr.formation.name})"
                 )
                 if featured:
+                    frame = "steps back and frames" if "~group-back" in g.name else "frames"
                     return (
                         cand,
                         who,
-                        f"{names} featured: step out front centre, the group frames them{instead}",
+                        f"{names} featured: step out front centre, the group {frame} them{instead}",
                     )
                 how = "by eq. (1)" if d == now else "in turn"
                 return cand, who, f"{names} front centre {how}{instead}"
