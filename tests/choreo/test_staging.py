@@ -220,3 +220,25 @@ def test_overlapping_canon_waves_keep_their_own_reason(test_library, stage) -> N
     report = staging.canon_report(doc)
     assert report and all(c["stage_order"] for c in report)
     assert {c["offset_counts"] for c in report} <= {1.0, 2.0, 4.0}
+
+
+@pytest.mark.parametrize("accent", [(18, 0.6), (20, 0.7), (22, 0.6)])
+def test_a_canon_passes_over_a_busy_dancer_and_keeps_its_offset(test_library, stage, accent) -> None:  # noqa: ANN001
+    # waves of a phrase every 4 counts overlap and an accent holds some dancers: whoever is busy is
+    # passed over and the next dancer takes the step, so every chain runs 2 counts apart at 128 BPM
+    rep = Repetition(4, "melody", (16, 20, 24, 28), (0.0, 1.0, 2.0, 3.0))
+    m = make_music(
+        128,
+        [("intro", 16), ("A", 32), ("B", 16)],
+        accents=[accent],
+        repetitions=[rep],
+        intensity=lambda c: 0.3 if c < 16 else 0.7,
+    )
+    p = plan(m, 7, test_library, stage, seed=1)
+    chains: dict[str, set[int]] = {}
+    for s in p.slots:
+        if s.role == "canon":
+            chains.setdefault(s.reason, set()).add(s.start_count)
+    assert chains
+    for starts in chains.values():
+        assert len(starts) >= 2 and set(np.diff(sorted(starts))) == {2}

@@ -345,20 +345,22 @@ def _place_canon(
         order, direction = alloc.canon_order(_positions_at(spans, o), d.canon_reverse)
 
         def takers(start: int, order: list[int] = order) -> list[tuple[int, int]]:
-            return [
-                (k, start + steps[i] * delay)
-                for i, k in enumerate(order)
-                if start + steps[i] * delay + m.counts <= t.end_count
-                and tl.free(k, start + steps[i] * delay, start + steps[i] * delay + m.counts)
-            ]
+            # A dancer who is busy is passed over and the next takes their step, so the chain keeps its
+            # offset (a chain of two dancers ten counts apart does not read as a canon).
+            got: list[tuple[int, int]] = []
+            for k in order:
+                s0 = start + steps[len(got)] * delay
+                if s0 + m.counts <= t.end_count and tl.free(k, s0, s0 + m.counts):
+                    got.append((k, s0))
+            return got
 
         # The chain starts with the phrase, or a little later when an accent still holds its first
         # dancers, so that it runs through everyone in the stated order (nobody skipped at the head).
         shifts = range(max(1, min(rep.unit_counts, t.end_count - o)))
         start = max(shifts, key=lambda sh: (len(takers(o + sh)), -sh)) + o
         got = takers(start)
-        if not got:
-            continue
+        if not got or (len({s0 for _, s0 in got}) < 2 and tl.n > 1):
+            continue  # nobody to pass the phrase to: no canon
         what = (
             f"the {t.label} heard again"
             if rep.part == "section"
