@@ -91,3 +91,23 @@ def test_the_planner_and_the_measure_count_crossings_by_one_rule_on_designed_tra
                 assert out.crossings == len(out.crossing_pairs()) == path_crossings(paths) == 0
                 checked += 1
     assert checked >= 10
+
+
+def test_farthest_first_fits_where_the_longest_path_leaves_no_slack() -> None:
+    from gunbu.stage.timing import FARTHEST_FIRST
+
+    tr = _line_to_v()
+    d = tr.distances_m
+    counts = int(max(2, np.ceil(d.max() / 0.84 - 1e-9)))  # exactly what the longest path needs
+    assert designed(tr, "ripple_left_to_right", counts, STAGE, 2, 0.84) is None
+    out = designed(tr, FARTHEST_FIRST, counts, STAGE, 2, 0.84)
+    assert out is not None and out.crossings == 0
+    assert min_clearance(out.start, out.end, out.window, out.detour_m) >= 0.6 - 1e-9
+    dep, arr = own_counts(out, 0, counts)
+    moving = d > 1e-6
+    assert set(np.asarray(arr)[moving]) == {float(counts)}  # everyone arrives on the count
+    # the longer the way, the earlier the departure, and each walks at most the comfortable step
+    order = np.argsort(-d[moving])
+    assert np.all(np.diff(np.asarray(dep)[moving][order]) >= 0)
+    assert np.all(d[moving] <= (counts - np.asarray(dep)[moving]) * 0.84 + 1e-9)
+    assert designed(tr, FARTHEST_FIRST, counts - 1, STAGE, 2, 0.84) is None  # too short for the longest

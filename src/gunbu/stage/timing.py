@@ -4,7 +4,9 @@ METHOD §3.4 has everybody travel in the same counts. A choreographer also stage
 a **ripple** (left to right, one group a count after the other, each walking the same time), the
 **front row first** or the **back row first** (groups leave one after the other and arrive together
 on the count the music marks), a **peel-off** (the outer dancers leave first, the centre last) or a
-**centre-out** opening. The paths (and so eq. (1)'s assignment and its zero crossings) stay as they
+**centre-out** opening, or **farthest first** (each dancer leaves as late as their own path allows,
+so the longest ways start first and the group converges on the count the music marks: the design
+that still fits when the longest path leaves no slack). The paths (and so eq. (1)'s assignment and its zero crossings) stay as they
 are; only each dancer's moving window changes, on whole counts, and a design is kept only when the
 exact clearance over the new timing still holds (:func:`gunbu.stage.paths.min_clearance`) and no
 handover runs out of order (:func:`gunbu.stage.geometry.path_crossing_pairs`).
@@ -29,6 +31,8 @@ DESIGNS: dict[str, tuple[str, bool]] = {
     "peel_off": ("-|x|", True),
     "centre_out": ("|x|", False),
 }
+# Each dancer leaves as late as their own path allows (no order on stage: the path lengths order them).
+FARTHEST_FIRST = "farthest_first"
 # Dancers whose keys differ by less than this (m) leave together (one row, one mirror pair).
 SAME_KEY_M = 0.3
 
@@ -59,21 +63,32 @@ def designed(
     """``tr`` with the departures of ``kind`` (:data:`DESIGNS`) over ``counts`` whole counts, or None
     when the design does not fit: too few counts for everyone to walk their path at ``step_m_per_count``
     (at least ``min_move_counts``), fewer than two groups, or clearance lost."""
-    order, together = DESIGNS[kind]
     dist = tr.distances_m  # along a curved path where a clearance repair swung it out
     moving = dist > 1e-6
     need = np.maximum(min_move_counts, np.ceil(dist / step_m_per_count - 1e-9))
     longest = int(need[moving].max()) if moving.any() else 0
-    slack = counts - longest
-    if slack < 1:
-        return None
-    groups = departure_groups(tr.start, moving, order, slack + 1)
-    n_groups = int(groups.max()) + 1
-    if n_groups < 2:
-        return None
-    step = slack // (n_groups - 1)
-    depart = groups * step
-    arrive = np.full(len(dist), counts) if together else depart + (counts - (n_groups - 1) * step)
+    if kind == FARTHEST_FIRST:
+        if longest > counts:
+            return None
+        depart = np.where(moving, counts - need, 0).astype(int)
+        arrive = np.full(len(dist), counts)
+        n_groups = len(np.unique(depart[moving]))
+        if n_groups < 2:
+            return None
+        note = f"converging travel, farthest first: {n_groups} groups, the longest paths leaving first"
+    else:
+        order, together = DESIGNS[kind]
+        slack = counts - longest
+        if slack < 1:
+            return None
+        groups = departure_groups(tr.start, moving, order, slack + 1)
+        n_groups = int(groups.max()) + 1
+        if n_groups < 2:
+            return None
+        step = slack // (n_groups - 1)
+        depart = groups * step
+        arrive = np.full(len(dist), counts) if together else depart + (counts - (n_groups - 1) * step)
+        note = f"{kind.replace('_', ' ')}: {n_groups} groups, {step} count(s) apart"
     window = np.column_stack([depart, arrive]).astype(float) / counts
     window[~moving] = (0.0, 1.0)
     if np.any(arrive[moving] - depart[moving] < need[moving]):
@@ -84,7 +99,6 @@ def designed(
     crossings = len(transition_crossings(tr.start, tr.end, window, tr.detour_m))
     if crossings > tr.crossings:
         return None  # a handover out of order (someone arrives on a spot not yet left): a crossing
-    note = f"{kind.replace('_', ' ')}: {n_groups} groups, {step} count(s) apart"
     return dataclasses.replace(tr, window=window, min_clearance_m=clearance, crossings=crossings, note=note)
 
 
