@@ -38,11 +38,19 @@ def _partners(p: np.ndarray) -> dict[int, int] | None:
     return {k: int(partner[k]) for k in range(len(p)) if p[k, 0] > CENTRE_TOL_M}
 
 
-def _eight_slots(tl: Timeline, k: int, a: int, b: int) -> list[MoveSlot] | None:
+def _slots_by_dancer(tl: Timeline) -> dict[int, list[MoveSlot]]:
+    """Each dancer's slots (read once per section: 64 dancers scanned every slot for every eight)."""
+    out: dict[int, list[MoveSlot]] = {k: [] for k in range(tl.n)}
+    for s in tl.slots:
+        out.setdefault(s.dancer, []).append(s)
+    return out
+
+
+def _eight_slots(by_dancer: dict[int, list[MoveSlot]], k: int, a: int, b: int) -> list[MoveSlot] | None:
     """Dancer k's slots in [a, b) when they lie wholly inside it and are free to change (no travel,
     accent, canon or pinned move)."""
     own = sorted(
-        (s for s in tl.slots if s.dancer == k and s.start_count < b and s.end_count > a),
+        (s for s in by_dancer.get(k, []) if s.start_count < b and s.end_count > a),
         key=lambda s: s.start_count,
     )
     if not own or own[0].start_count < a or own[-1].end_count > b:
@@ -62,12 +70,14 @@ def mirrored_halves(tl: Timeline, spans: list[FormationSpan], ctx: PlanContext) 
     for sec in ctx.music.sections:
         if sec.label not in labels:
             continue
+        by_dancer: dict[int, list[MoveSlot]] | None = None
         for a in (e for e in eights if sec.start_count <= e and e + 8 <= sec.end_count):
             f = next((s for s in spans if s.start_count <= a and a + 8 <= s.end_count), None)
             pairs = None if f is None else _partners(f.positions)
             if not pairs:
                 continue
-            rows = {k: _eight_slots(tl, k, a, a + 8) for k in range(tl.n)}
+            by_dancer = _slots_by_dancer(tl) if by_dancer is None else by_dancer
+            rows = {k: _eight_slots(by_dancer, k, a, a + 8) for k in range(tl.n)}
             if any(r is None for r in rows.values()):
                 continue
             left = set(pairs.values())
