@@ -69,13 +69,22 @@ def test_song1_travel_speeds_are_proportional_to_distance(songs, library, stage)
     assert dist.max() > 2 * max(dist.min(), 0.05) or np.ptp(dist) > 0.3, (
         "the dancers travel different distances"
     )
-    mid = p.positions((t.start_count + t.end_count) / 2)
     straight = (
         np.linalg.norm(t.transition.detour_m, axis=1) < 1e-9
         if len(t.transition.detour_m)
         else np.ones(5, bool)
     )
-    covered = np.linalg.norm(mid - start, axis=1)
+    # A designed timing (docs/STAGE.md) gives each dancer their own window of the travel; within it
+    # the dancer walks evenly, so half-way through their own window they have covered half the way
+    # (with everybody's window the whole travel, this is METHOD §3.4's same counts for all).
+    w = t.transition.window if len(t.transition.window) else np.tile([0.0, 1.0], (5, 1))
+    counts = t.end_count - t.start_count
+    covered = np.array(
+        [
+            np.linalg.norm(p.positions(t.start_count + counts * (w[k, 0] + w[k, 1]) / 2)[k] - start[k])
+            for k in range(5)
+        ]
+    )
     moving = straight & (dist > 0.05)
     np.testing.assert_allclose(covered[moving] / dist[moving], 0.5, atol=0.05)
 
