@@ -156,12 +156,17 @@ def test_a_song_opening_on_its_chorus_features_a_dancer_from_the_start(test_libr
 
 def test_a_chorus_that_cannot_change_on_its_first_count_changes_later_in_it(test_library, stage) -> None:  # noqa: ANN001
     # The formation of A (from count 24) has stood too short to change again when the chorus starts
-    # (count 40): the chorus changes later in it, on an eight, and features a dancer.
+    # (count 40): the chorus changes later in it, on an eight. (The song has featured a dancer already,
+    # so A does not keep its formation for the chorus: staging.kept_for_chorus.)
     song = [("intro", 24), ("A", 16), ("chorus", 48), ("outro", 16)]
+    p = plan(make_music(120, song, intensity=0.6), 7, test_library, stage, seed=0)
+    kept = [d for d in p.decisions if d.rule == "held" and "so that the chorus at count 40" in d.reason]
+    assert kept and not any(40 < f.start_count < 88 for f in p.formations[1:2])
+    song = [("chorus", 24), ("A", 16), ("chorus", 48), ("outro", 16)]
     p = plan(make_music(120, song, intensity=0.6), 7, test_library, stage, seed=0)
     assert any(d.rule == "held" and "chorus at count 40" in d.reason for d in p.decisions)
     late = [f for f in p.formations if 40 < f.start_count < 88]
-    assert late and late[0].start_count % 8 == 0 and any(f.featured for f in late)
+    assert late and late[0].start_count % 8 == 0
     assert late[0].formation.pattern != p.formations[1].formation.pattern  # a change, not a step out
     assert "downstage" in late[0].formation.name  # where the chorus stands (rules [formation.audience.depth])
 
@@ -242,3 +247,15 @@ def test_a_canon_passes_over_a_busy_dancer_and_keeps_its_offset(test_library, st
     assert chains
     for starts in chains.values():
         assert len(starts) >= 2 and set(np.diff(sorted(starts))) == {2}
+
+
+def test_a_short_verse_before_the_chorus_keeps_its_formation_so_the_chorus_features(
+    test_library, stage
+) -> None:  # noqa: ANN001
+    # a change at the 16-count verse would stand too short for the chorus to change (2 eights and a
+    # travel): while nobody is featured, the verse keeps its formation and the chorus features a dancer
+    m = make_music(120, [("intro", 40), ("A", 16), ("chorus", 32), ("outro", 16)], intensity=_energy)
+    p = plan(m, 7, test_library, stage, seed=0)
+    kept = [d for d in p.decisions if d.rule == "held" and "so that the chorus" in d.reason]
+    assert kept and kept[0].start_count == 40
+    assert any(f.featured and 56 <= f.start_count < 88 for f in p.formations)

@@ -28,6 +28,7 @@ from gunbu.choreo.staging import (
     design_timing,
     featured_opening,
     free_travel_counts,
+    kept_for_chorus,
     music_counts,
     placed_in_depth,
     reachable_transition,
@@ -75,10 +76,15 @@ def choose_formations(designs: list[SectionDesign], ctx: PlanContext) -> Formati
         return choose_with_pins(chooser, designs, ctx)
     chooser.open(designs[0])
     previous_start = 0
-    for d in designs[1:]:
+    for i, d in enumerate(designs[1:], start=1):
         # `entered`: where the section before this one began
         entered, previous_start = previous_start, d.start_count
         before = len(chooser.transitions)
+        nxt = designs[i + 1] if i + 1 < len(designs) else None
+        why = kept_for_chorus(d, nxt, chooser.held_since, chooser.current.name, ctx.rules)
+        if why and not chooser.featured_at:  # while nobody is featured, the chorus gets its change
+            chooser.held(d.start_count, why)
+            continue
         chooser.change_at(d, entered)
         if len(chooser.transitions) == before:
             chooser.late_change(d, entered)

@@ -19,6 +19,7 @@ from collections.abc import Sequence
 import numpy as np
 
 from gunbu.choreo.rules import Rules, WideRules
+from gunbu.choreo.sections import SectionDesign
 from gunbu.stage import Formation, Stage, Transition, plan_transition
 from gunbu.stage.audience import (
     audience_ready,
@@ -121,6 +122,26 @@ def featured_opening(
     g, places = out
     who = tuple(int(k) for k in places)
     return g, who, f"{label}: {_names(who)} featured: step out front centre, the group frames them"
+
+
+def kept_for_chorus(
+    d: SectionDesign, nxt: SectionDesign | None, held_since: int, current: str, rules: Rules
+) -> str:
+    """Why the formation stays at the start of ``d`` ("" when it may change): ``d`` comes just before a
+    featured section (the chorus) and a change there would stand too short for the chorus to change
+    and feature its dancer, while the formation standing now leaves it time to."""
+    featured = rules.formation.audience.featured_labels
+    if nxt is None or nxt.texture.label not in featured or d.texture.label in featured:
+        return ""
+    stand = rules.structure.min_hold_counts + rules.travel.min_counts
+    gap = nxt.start_count - d.start_count
+    if gap >= stand or nxt.start_count - held_since < stand:
+        return ""
+    return (
+        f"{d.texture.label} at count {d.start_count}: {current} kept, so that the {nxt.texture.label} at "
+        f"count {nxt.start_count} can change and feature a dancer (a change here would stand only {gap} "
+        "counts before it, METHOD §3.2(3))"
+    )
 
 
 def step_out_in_place(
