@@ -196,7 +196,7 @@ class Centre:
         """The formation with its front-centre place(s): for a featured dancer stepped out in front,
         else with the group stepped back behind them (the shorter travel where ``f`` stands forward),
         else as it is."""
-        out = []
+        out: list[tuple[Formation, list[int]]] = []
         for back in (False, True) if featured else ():
             got = stepped_out(f, stage, self.step_m, group_back=back)
             if got is not None and not any(np.allclose(got[0].positions, g.positions) for g, _ in out):
