@@ -156,12 +156,17 @@ def test_a_song_opening_on_its_chorus_features_a_dancer_from_the_start(test_libr
 
 def test_a_chorus_that_cannot_change_on_its_first_count_changes_later_in_it(test_library, stage) -> None:  # noqa: ANN001
     # The formation of A (from count 24) has stood too short to change again when the chorus starts
-    # (count 40): the chorus changes later in it, on an eight, and features a dancer.
+    # (count 40): the chorus changes later in it, on an eight. (The song has featured a dancer already,
+    # so A does not keep its formation for the chorus: staging.kept_for_chorus.)
     song = [("intro", 24), ("A", 16), ("chorus", 48), ("outro", 16)]
+    p = plan(make_music(120, song, intensity=0.6), 7, test_library, stage, seed=0)
+    kept = [d for d in p.decisions if d.rule == "held" and "so that the chorus at count 40" in d.reason]
+    assert kept and not any(40 < f.start_count < 88 for f in p.formations[1:2])
+    song = [("chorus", 24), ("A", 16), ("chorus", 48), ("outro", 16)]
     p = plan(make_music(120, song, intensity=0.6), 7, test_library, stage, seed=0)
     assert any(d.rule == "held" and "chorus at count 40" in d.reason for d in p.decisions)
     late = [f for f in p.formations if 40 < f.start_count < 88]
-    assert late and late[0].start_count % 8 == 0 and any(f.featured for f in late)
+    assert late and late[0].start_count % 8 == 0
     assert late[0].formation.pattern != p.formations[1].formation.pattern  # a change, not a step out
     assert "downstage" in late[0].formation.name  # where the chorus stands (rules [formation.audience.depth])
 
@@ -178,3 +183,79 @@ def test_a_crowd_beyond_the_window_limit_still_changes_formation() -> None:
     p = plan(music, 2 * WINDOWS.max_dancers, build_test_library(), Stage(width_m=16.0, depth_m=12.0), 0)
     assert len(p.formations) > 1
     assert all(int(t.transition.crossings) == 0 for t in p.transitions)
+
+
+def test_a_forward_line_features_its_centre_with_the_group_stepping_back(stage) -> None:  # noqa: ANN001
+    from gunbu.choreo.staging import stepped_out
+    from gunbu.stage import Formation
+
+    # a line brought far downstage for the chorus: the centre dancer can step out in front (a long
+    # travel from upstage) or stay at the front while the group steps back behind them
+    line = Formation("line", "line", np.array([[-3.6, 2.2], [-2.4, 2.2], [0.0, 2.2], [2.4, 2.2], [3.6, 2.2]]))
+    fwd, who = stepped_out(line, stage, 0.9)
+    back, who_back = stepped_out(line, stage, 0.9, group_back=True)
+    assert who == who_back == [2]
+    assert fwd.positions[2, 1] == pytest.approx(3.1) and fwd.positions[0, 1] == pytest.approx(2.2)
+    assert back.positions[2, 1] == pytest.approx(2.2) and back.positions[0, 1] == pytest.approx(1.3)
+    assert "~featured" in back.name and not hidden_mask(back.positions, stage).any()
+
+
+def test_overlapping_canon_waves_keep_their_own_reason(test_library, stage) -> None:  # noqa: ANN001
+    # 12 dancers, a phrase every 4 counts: the waves overlap (a chain is longer than 4 counts); each
+    # wave's moves share one reason, so show.json's canon report reads each chain in stage order
+    from gunbu.metrics import staging
+
+    rep = Repetition(4, "melody", tuple(range(16, 48, 4)), (0.0, 1.0, 2.0, 3.0))
+    m = make_music(107, [("intro", 16), ("A", 32), ("B", 16)], repetitions=[rep])
+    p = plan(m, 12, test_library, stage, seed=0)
+    waves: dict[str, set[int]] = {}
+    for s in p.slots:
+        if s.role == "canon":
+            waves.setdefault(s.reason, set()).add(s.dancer)
+    assert len(waves) >= 2
+    from gunbu.show.document import _plan_entries
+
+    doc = _plan_entries(p)
+    doc["stage"] = {
+        "width_m": stage.width_m,
+        "depth_m": stage.depth_m,
+        "min_spacing_m": stage.min_spacing_m,
+        "body_radius_m": stage.body_radius_m,
+    }
+    report = staging.canon_report(doc)
+    assert report and all(c["stage_order"] for c in report)
+    assert {c["offset_counts"] for c in report} <= {1.0, 2.0, 4.0}
+
+
+@pytest.mark.parametrize("accent", [(18, 0.6), (20, 0.7), (22, 0.6)])
+def test_a_canon_passes_over_a_busy_dancer_and_keeps_its_offset(test_library, stage, accent) -> None:  # noqa: ANN001
+    # waves of a phrase every 4 counts overlap and an accent holds some dancers: whoever is busy is
+    # passed over and the next dancer takes the step, so every chain runs 2 counts apart at 128 BPM
+    rep = Repetition(4, "melody", (16, 20, 24, 28), (0.0, 1.0, 2.0, 3.0))
+    m = make_music(
+        128,
+        [("intro", 16), ("A", 32), ("B", 16)],
+        accents=[accent],
+        repetitions=[rep],
+        intensity=lambda c: 0.3 if c < 16 else 0.7,
+    )
+    p = plan(m, 7, test_library, stage, seed=1)
+    chains: dict[str, set[int]] = {}
+    for s in p.slots:
+        if s.role == "canon":
+            chains.setdefault(s.reason, set()).add(s.start_count)
+    assert chains
+    for starts in chains.values():
+        assert len(starts) >= 2 and set(np.diff(sorted(starts))) == {2}
+
+
+def test_a_short_verse_before_the_chorus_keeps_its_formation_so_the_chorus_features(
+    test_library, stage
+) -> None:  # noqa: ANN001
+    # a change at the 16-count verse would stand too short for the chorus to change (2 eights and a
+    # travel): while nobody is featured, the verse keeps its formation and the chorus features a dancer
+    m = make_music(120, [("intro", 40), ("A", 16), ("chorus", 32), ("outro", 16)], intensity=_energy)
+    p = plan(m, 7, test_library, stage, seed=0)
+    kept = [d for d in p.decisions if d.rule == "held" and "so that the chorus" in d.reason]
+    assert kept and kept[0].start_count == 40
+    assert any(f.featured and 56 <= f.start_count < 88 for f in p.formations)
