@@ -45,17 +45,6 @@ def test_auto_style_follows_tempo_and_drive() -> None:
     assert set(ballad) == {"ballet-jazz", "street-jazz"}
     assert [g for g, _, _ in rank_genres(80.0, 1.0, rules)][0] == "krump"
     assert "break" not in [g for g, _, _ in rank_genres(110.0, 0.9, rules)]  # floor work only when asked
-    # Among genres that fit alike, the song's tempo nearest the middle of the genre's range wins (not
-    # the alphabet): 128 BPM is mid-house, 105 BPM mid-hip-hop, 120 BPM nearer mid-popping than house.
-    for bpm in (105.0, 120.0, 128.0):
-        ranked = rank_genres(bpm, 1.0, rules)
-        fitting = [g for g, fits, _ in ranked if fits == 2]
-        mid = {
-            g: abs(bpm - sum(rules.style.genres[g].tempo_bpm) / 2)
-            / (rules.style.genres[g].tempo_bpm[1] - rules.style.genres[g].tempo_bpm[0])
-            for g in fitting
-        }
-        assert ranked[0][0] == min(fitting, key=lambda g: (mid[g], g))
     # Drive not known (a show written before it existed): the tempo alone ranks.
     unknown = rank_genres(128.0, None, rules)
     assert all(miss == 0.0 for g, _, miss in unknown if g in ("house", "waack", "lock", "pop"))

@@ -35,24 +35,15 @@ def _miss(value: float, lo_hi: tuple[float, float]) -> float:
     return (lo - value if value < lo else value - hi) / max(hi - lo, 1e-6)
 
 
-def _off_centre(value: float, lo_hi: tuple[float, float]) -> float:
-    lo, hi = float(lo_hi[0]), float(lo_hi[1])
-    return abs(value - 0.5 * (lo + hi)) / max(hi - lo, 1e-6)
-
-
 def rank_genres(tempo_bpm: float, drive: float | None, rules: Rules) -> list[tuple[str, int, float]]:
     """The auto pool's genres best first: (genre, ranges that fit, how far the others miss); a drive
-    of None (not known) ranks by the tempo alone. Among genres that fit alike, the one whose music's
-    tempo range the song sits nearest the middle of comes first (most driving songs fit several
-    genres' drive; the name decides only a true tie)."""
+    of None (not known) ranks by the tempo alone."""
     out = []
-    centre = {}
     for g in rules.style.auto_pool:
         fit = rules.style.genres[g]
         misses = (_miss(tempo_bpm, fit.tempo_bpm), 0.0 if drive is None else _miss(drive, fit.drive))
         out.append((g, sum(m == 0.0 for m in misses), float(sum(misses))))
-        centre[g] = round(_off_centre(tempo_bpm, fit.tempo_bpm), 9)
-    out.sort(key=lambda x: (-x[1], x[2], centre[x[0]], x[0]))
+    out.sort(key=lambda x: (-x[1], x[2], x[0]))
     return out
 
 
