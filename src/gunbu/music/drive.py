@@ -33,16 +33,16 @@ HIGH_FLUX_SHARE = 0.25
 
 def midi_drive(f: CountFeatures) -> float:
     """Share of counts with a kick, snare or hi-hat onset (MIDI: the drum notes are in the file)."""
-    if f.drums.size == 0 or len(f.drums) == 0:
-        return 0.0
-    kit = f.drums[:, list(BEAT_CLASSES)].sum(axis=1) > 0
-    return round(float(np.mean(kit)), 4)
+    return _share(f.drums[:, list(BEAT_CLASSES)].sum(axis=1) > 0)
 
 
 def recording_drive(high_flux_c: np.ndarray, flux_c: np.ndarray) -> float:
     """Share of counts whose spectral flux is at least :data:`HIGH_FLUX_SHARE` above 6 kHz (per count:
     the mean flux above 6 kHz and of the whole spectrum)."""
-    if len(flux_c) == 0:
-        return 0.0
     share = np.asarray(high_flux_c) / np.maximum(np.asarray(flux_c), 1e-12)
-    return round(float(np.mean(share >= HIGH_FLUX_SHARE)), 4)
+    return _share(share >= HIGH_FLUX_SHARE)
+
+
+def _share(drum_counts: np.ndarray) -> float:
+    """The drive from a per-count drum mask (0 for a song without counts)."""
+    return round(float(np.mean(drum_counts)), 4) if len(drum_counts) else 0.0
